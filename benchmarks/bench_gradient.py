@@ -1,10 +1,21 @@
 """Cost of the exact gradient w.r.t. 10 truck parameters over one forward evaluation.
 
-    python benchmarks/bench_gradient.py [--quick]
+    python benchmarks/bench_gradient.py [--quick] [--no-jit]
 
-Target (issue 6): gradient / forward <= 4. The forward evaluation is the same
-computation without the adjoint (forces at every fault level and the
-post-processing), at the same IDAS tolerance.
+Target (issue 6): gradient / forward <= 4. Both run the same compiled truck model at
+the same IDAS tolerance (rtol 1e-8) on one pipeline:
+
+- forward: the truck forces at every fault level and the outputs' values
+  (``Pipeline.forces`` + ``Pipeline.evaluate``, what ``dynapave run`` computes after
+  building the models, including the static-load comparison);
+- gradient: ``scenario_gradient`` (forces, outputs, hand adjoint of the
+  post-processing, one IDAS adjoint sweep per fault level).
+
+The first gradient call compiles the adjoint model (JIT); that one-off cost is printed
+separately, and the ratio is taken on the calls after it, as in a gradient study or an
+optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seconds of this
+process (which exclude the compiler's subprocess) are printed too; each figure is the
+best of ``REPEAT`` calls.
 """
 
 import sys
@@ -25,27 +36,48 @@ WRT = [
     "speed",
     "fault_height",
 ]
+REPEAT = 2
+
+
+def timed(fn):
+    """Best (wall, CPU) seconds of ``REPEAT`` calls of ``fn``."""
+    best = (float("inf"), float("inf"))
+    for _ in range(REPEAT):
+        t, c = time.perf_counter(), time.process_time()
+        fn()
+        best = min(best, (time.perf_counter() - t, time.process_time() - c))
+    return best
 
 
 def main():
     from coupling.gradient import scenario_gradient
     from coupling.run import Pipeline
     from coupling.scenario import Scenario
+    from vehicles.simulation import jit_available
 
     scenario = Scenario()
     if "--quick" in sys.argv:
         scenario = scenario.with_overrides({"analysis.n_slabs_simulated": 8, "traffic.years": 3})
-    pipe = Pipeline.build(scenario, lambda m: None, rtol=1e-8, atol=1e-10)
+    jit = "--no-jit" not in sys.argv and jit_available()
+    t = time.perf_counter()
+    pipe = Pipeline.build(scenario, lambda m: None, rtol=1e-8, atol=1e-10, jit=jit)
+    print(f"pipeline build (jit={jit}): {time.perf_counter() - t:.1f} s")
+    fw, fc = timed(lambda: pipe.evaluate(pipe.forces()))
+    print(f"forward evaluation: {fw:.2f} s wall, {fc:.2f} s CPU ({len(pipe.levels)} fault levels)")
     for outputs in (("slab_damage",), ("peak_aggregate_load", "slab_damage", "slab_cracking")):
+
+        def gradient(outputs=outputs):
+            return scenario_gradient(scenario, wrt=WRT, outputs=outputs, pipeline=pipe)
+
         t = time.perf_counter()
-        g = scenario_gradient(scenario, wrt=WRT, outputs=outputs, pipeline=pipe)
-        total = time.perf_counter() - t
-        tm = g.timings
-        forward = tm["forward"] + tm["post-processing"]
+        gradient()
+        first = time.perf_counter() - t
+        gw, gc = timed(gradient)
         print(
-            f"outputs {outputs}: forward {forward:.2f} s, adjoint {tm['adjoint']:.2f} s, "
-            f"gradient total {total:.2f} s; gradient/forward = {total / forward:.2f} "
-            f"(target <= 4) for {len(WRT)} parameters"
+            f"gradient of {len(outputs)} output(s) {outputs} w.r.t. {len(WRT)} parameters: "
+            f"first call {first:.1f} s (compiles the adjoint), then {gw:.2f} s wall, "
+            f"{gc:.2f} s CPU; gradient/forward = {gw / fw:.2f} wall, {gc / fc:.2f} CPU "
+            f"(target <= 4)"
         )
 
 

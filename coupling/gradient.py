@@ -26,6 +26,7 @@ the slab model (influence functions are computed once at the nominal patch).
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 
@@ -92,6 +93,17 @@ def _elementwise_derivative(fn):
     return evaluate
 
 
+@functools.cache
+def _damage_law_derivative(law: str):
+    """Damage per repetition and its derivative (kept: built once per law and size)."""
+    return _elementwise_derivative(lambda x: damage_laws.damage_per_repetition(x, law=law))
+
+
+@functools.cache
+def _cracking_derivative():
+    return _elementwise_derivative(damage_laws.cracking_probability)
+
+
 class _Scatter:
     """Adjoint of linear interpolation on the simulation's uniform distance grid."""
 
@@ -114,6 +126,57 @@ def _force_slope(forces: AxleForces, s: np.ndarray) -> np.ndarray:
     h = d[1] - d[0]
     i = np.clip(np.floor((s - d[0]) / h).astype(int), 0, d.size - 2)
     return (forces.force[:, i + 1] - forces.force[:, i]) / h
+
+
+def _checked_overrides(pipe, parameters: dict) -> dict:
+    """Truck parameter overrides that keep the pipeline's slab model valid (see
+    :func:`scenario_gradient`), converted to SI."""
+    vehicle = pipe.vehicle
+    conv = vehicle.convert(parameters)
+    if not conv:
+        return {}
+    pressure_keys = {
+        k
+        for name in vehicle.axle_names
+        for k in (f"{name}.tire.pressure", f"{name}.tire_pressure", "tire.pressure")
+    }
+    model = vehicle.model
+    values = vehicle.parameters
+    values.update(conv)
+    model.validate(values)
+
+    def geometry(vals):
+        offsets, _, static, _ = model.f_geometry(model.vector(vals))
+        return np.asarray(offsets).ravel(), np.asarray(static).ravel()
+
+    (offsets, static), (offsets0, static0) = geometry(values), geometry(vehicle.parameters)
+    same = {
+        "axle positions": np.allclose(offsets, offsets0, rtol=1e-12, atol=1e-12),
+        "static axle loads": np.allclose(static, static0, rtol=1e-12, atol=0),
+        "tire pressures": all(conv[k] == vehicle.parameters[k] for k in conv if k in pressure_keys),
+    }
+    changed = [what for what, ok in same.items() if not ok]
+    if changed:
+        raise ValueError(
+            f"parameters = {parameters!r} change the {' and '.join(changed)}, which shape "
+            "the pipeline's slab influence functions; put them in the scenario's "
+            "vehicle.parameters and build a new pipeline"
+        )
+    return conv
+
+
+class _Clock:
+    """Wall and CPU seconds of each stage into ``timings`` (``name``, ``name + " cpu"``)."""
+
+    def __init__(self, timings: dict):
+        self.timings = timings
+
+    def start(self):
+        self.t, self.c = time.perf_counter(), time.process_time()
+
+    def stop(self, name: str):
+        self.timings[name] = time.perf_counter() - self.t
+        self.timings[name + " cpu"] = time.process_time() - self.c
 
 
 def evaluate_with_adjoint(pipe, forces_by_level: list[AxleForces], outputs=OUTPUTS):
@@ -181,8 +244,8 @@ def _damage_outputs(pipe, forces_by_level, levels, mix, scatter, wanted, values,
     law, mr = case.fatigue_law, case.modulus_of_rupture
     shares = case.gradient_shares
     thermal = pipe.thermal
-    per_rep = _elementwise_derivative(lambda x: damage_laws.damage_per_repetition(x, law=law))
-    crack = _elementwise_derivative(damage_laws.cracking_probability)
+    per_rep = _damage_law_derivative(law)
+    crack = _cracking_derivative()
     n_nodes = op.influence.shape[2]
     nodes = np.arange(n_nodes)
     K = pipe.slabs.size
@@ -235,12 +298,23 @@ def scenario_gradient(
     atol: float = 1e-10,
     progress=None,
     pipeline=None,
+    jit: bool | None = None,
+    parameters: dict | None = None,
 ) -> GradientResult:
     """Values of ``outputs`` for ``scenario`` and their exact derivatives w.r.t. ``wrt``.
 
     ``wrt``: truck parameter names (``vehicles.make_vehicle(t).parameter_names``),
     ``"speed"`` and ``"fault_height"``. Derivatives are per SI unit of the parameter.
     IDAS runs at ``rtol``/``atol`` (tight by default: gradients need it, DESIGN.md).
+    ``jit``: compile the truck model and its adjoint with the C compiler (default: when
+    ``gcc`` is on the PATH). It costs compile time once per process and pipeline (about
+    10-20 s) and then makes each gradient about 2x cheaper; ``pipeline`` (a
+    :class:`coupling.run.Pipeline`, e.g. from an earlier call) reuses all of it.
+    ``parameters``: truck parameter overrides (dotted names, units allowed) evaluated on
+    the same pipeline without rebuilding it, for gradient studies and optimisers, e.g.
+    ``{"drive.beta": "5e-3 ft"}``. They must leave the axle positions, static axle loads
+    and tire pressures alone (those shape the slab influence functions): change those
+    through the scenario's ``vehicle.parameters`` instead.
     """
     from coupling.run import Pipeline
     from coupling.scenario import Scenario
@@ -252,7 +326,13 @@ def scenario_gradient(
         if o not in OUTPUTS:
             raise ValueError(f"output {o!r} unknown; valid outputs: {', '.join(OUTPUTS)}")
     t = time.perf_counter()
-    pipe = pipeline or Pipeline.build(scenario, say, rtol=rtol, atol=atol)
+    if pipeline is None:
+        if jit is None:
+            from vehicles.simulation import jit_available
+
+            jit = jit_available()
+        pipeline = Pipeline.build(scenario, say, rtol=rtol, atol=atol, jit=jit)
+    pipe = pipeline
     sim = pipe.simulator
     nv = len(pipe.vehicle.model.parameter_names)
     names = list(sim.parameter_names)
@@ -267,11 +347,13 @@ def scenario_gradient(
                 f"cannot differentiate with respect to {w!r}{hint} (valid: truck"
                 " parameters, 'speed', 'fault_height')"
             )
+    overrides = _checked_overrides(pipe, parameters or {})
     timings = {"build": time.perf_counter() - t}
+    clock = _Clock(timings)
 
-    t = time.perf_counter()
+    clock.start()
     say(f"forces at {len(pipe.levels)} fault level(s)")
-    P = [pipe.parameter_values(f) for f in pipe.levels]
+    P = [pipe.parameter_values(f, overrides) for f in pipe.levels]
     raw = [sim.function(p) for p in P]
     shape = raw[0].shape
     geometry = pipe.vehicle.model.f_geometry
@@ -286,21 +368,26 @@ def scenario_gradient(
         )
         for F in raw
     ]
-    timings["forward"] = time.perf_counter() - t
+    clock.stop("forward")
 
-    t = time.perf_counter()
+    clock.start()
     say("post-processing and its adjoint")
     values, adj = evaluate_with_adjoint(pipe, forces, outputs)
-    timings["post-processing"] = time.perf_counter() - t
+    clock.stop("post-processing")
 
-    t = time.perf_counter()
+    clock.start()
     say(f"adjoint through IDAS ({len(outputs)} output(s), one sweep per level)")
-    rev = sim.function.reverse(len(outputs))
     grad_p = {o: np.zeros(len(names)) for o in outputs}
+    timings["adjoint sweeps"] = 0
     for lv, p in enumerate(P):
-        seeds = ca.horzcat(*[ca.DM(adj[o]["F"][lv]) for o in outputs])
-        out = ca.horzsplit(rev(p, raw[lv], seeds))
-        for o, g in zip(outputs, out, strict=True):
+        # a level whose forces no output uses (zero seeds) needs no sweep
+        active = [o for o in outputs if np.any(adj[o]["F"][lv])]
+        if not active:
+            continue
+        seeds = ca.horzcat(*[ca.DM(adj[o]["F"][lv]) for o in active])
+        out = ca.horzsplit(sim.reverse(len(active))(p, raw[lv], seeds))
+        timings["adjoint sweeps"] += 1
+        for o, g in zip(active, out, strict=True):
             grad_p[o] += np.asarray(g).ravel()
     pv = ca.MX.sym("pv", nv)
     off_sym, _, static_sym, _ = geometry(pv)
@@ -308,7 +395,7 @@ def scenario_gradient(
         "geometry_jacobian", [pv], [ca.jacobian(off_sym, pv), ca.jacobian(static_sym, pv)]
     )
     J_off, J_static = (np.asarray(a) for a in jac(P[0][:nv]))
-    timings["adjoint"] = time.perf_counter() - t
+    clock.stop("adjoint")
 
     fault_idx = names.index("road.fault_height") if "road.fault_height" in names else None
     gradient, params = {}, {}

@@ -33,6 +33,7 @@ def cmd_gradient(args) -> int:
             outputs=args.output or ("peak_aggregate_load", "slab_damage", "slab_cracking"),
             rtol=args.rtol,
             progress=progress,
+            jit=False if args.no_jit else None,
         )
     except ValueError as err:
         _error(str(err))
@@ -73,6 +74,12 @@ def add_gradient_parser(sub) -> None:
         type=float,
         default=1e-8,
         help="IDAS relative tolerance (gradients need tight ones; default 1e-8)",
+    )
+    p.add_argument(
+        "--no-jit",
+        action="store_true",
+        help="do not compile the truck model with gcc (default: compile when gcc is found;"
+        " about 10-20 s once, then each adjoint sweep is about 2x cheaper)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     p.set_defaults(func=cmd_gradient)

@@ -138,8 +138,9 @@ class Pipeline:
     timings: dict
 
     @classmethod
-    def build(cls, scenario, say: Progress, *, rtol=None, atol=None) -> Pipeline:
-        """Build the scenario's models; ``rtol``/``atol`` override IDAS's defaults."""
+    def build(cls, scenario, say: Progress, *, rtol=None, atol=None, jit=False) -> Pipeline:
+        """Build the scenario's models; ``rtol``/``atol`` override IDAS's defaults;
+        ``jit`` compiles the truck model with the C compiler."""
         timings: dict[str, float] = {}
         t = time.perf_counter()
         case = setup.Case.from_scenario(scenario)
@@ -147,7 +148,7 @@ class Pipeline:
         profile = case.profile()
         say(f"2/5 truck model ({case.vehicle_label})")
         vehicle = case.vehicle()
-        sim = case.simulator(vehicle, profile, rtol=rtol, atol=atol)
+        sim = case.simulator(vehicle, profile, rtol=rtol, atol=atol, jit=jit)
         timings["profile and truck model"] = time.perf_counter() - t
         t = time.perf_counter()
         say("3/5 slab influence functions")
@@ -187,9 +188,10 @@ class Pipeline:
     def levels(self) -> np.ndarray:
         return self.case.fault_levels
 
-    def parameter_values(self, fault: float) -> np.ndarray:
-        """The truck model's parameter vector at fault height ``fault`` (m)."""
-        return self.simulator.values(**self._overrides(fault))
+    def parameter_values(self, fault: float, parameters: dict | None = None) -> np.ndarray:
+        """The truck model's parameter vector at fault height ``fault`` (m), with truck
+        parameter overrides ``parameters`` (dotted names)."""
+        return self.simulator.values(**self._overrides(fault), **(parameters or {}))
 
     def forces(self, say: Progress = lambda m: None) -> list[AxleForces]:
         """Tire forces of every axle at each fault level."""

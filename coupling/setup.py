@@ -142,8 +142,9 @@ class Case:
             subbase=pv.subbase,
         )
 
-    def simulator(self, vehicle, profile, *, rtol=None, atol=None):
-        """The compiled truck model over ``profile`` at the scenario's speed and spacing."""
+    def simulator(self, vehicle, profile, *, rtol=None, atol=None, jit=False):
+        """The compiled truck model over ``profile`` at the scenario's speed and spacing;
+        ``jit``: compile it with the C compiler (see :class:`vehicles.Simulator`)."""
         import vehicles
 
         tol = {k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None}
@@ -152,6 +153,7 @@ class Case:
             profile,
             output_spacing=self.analysis.output_spacing,
             speed=self.scenario.vehicle.speed,
+            jit=jit,
             **tol,
         )
 
@@ -189,7 +191,11 @@ class Case:
         """Influence functions of every axle's tire set, thermal stress per gradient
         level (n_levels, n_nodes) and the node coordinates."""
         slab = self.slab_model()
+        # Kirchhoff plate, load and linear gradient: the top fibre stress is minus the
+        # bottom one (the slab model stores the bottom)
         comp = self.analysis.stress_component
+        sign = -1.0 if comp.startswith("stress_top_") else 1.0
+        comp = comp.replace("stress_top_", "stress_bottom_")
         L = self.joint_spacing
         spacing = self.analysis.output_spacing
         # axle positions over the modelled row (the tire patches must stay on it: keep
@@ -210,12 +216,12 @@ class Case:
                     axle_load=key[1],
                     wheel_path_offset=offset,
                 )
-            by_axle.append(np.asarray(cache[key][comp].transpose("position", "node").values))
+            by_axle.append(sign * np.asarray(cache[key][comp].transpose("position", "node").values))
         ds = next(iter(cache.values()))
         nodes = {"x": np.asarray(ds["x"].values), "y": np.asarray(ds["y"].values)}
         thermal = np.stack(
             [
-                np.asarray(slab.thermal_stress(gradient=g)[comp].values)
+                sign * np.asarray(slab.thermal_stress(gradient=g)[comp].values)
                 for g in self.scenario.climate.gradients
             ]
         )

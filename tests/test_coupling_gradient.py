@@ -88,3 +88,49 @@ def test_unknown_parameter_is_refused_with_a_suggestion(base):
     scenario, pipe, _ = base
     with pytest.raises(ValueError, match="did you mean 'drive.beta'"):
         scenario_gradient(scenario, wrt=["drive.betta"], pipeline=pipe)
+
+
+def test_compiled_model_and_an_unused_fault_level_give_the_same_gradient(base):
+    """JIT-compiled truck model (C) against the CasADi virtual machine; a fault level
+    below every year's fault gets zero weight, so it needs no adjoint sweep."""
+    from vehicles.simulation import jit_available
+
+    if not jit_available():
+        pytest.skip("no C compiler (gcc) for CasADi's JIT")
+    scenario, _, g = base
+    levels = ["0.2 in"] + list(SMALL["analysis.fault_levels"])
+    wider = scenario.with_overrides({"analysis.fault_levels": levels})
+    pipe = Pipeline.build(wider, lambda m: None, rtol=RTOL, atol=ATOL, jit=True)
+    gj = scenario_gradient(wider, wrt=["drive.beta", "speed"], pipeline=pipe)
+    assert gj.timings["adjoint sweeps"] == 2
+    assert pipe.simulator.reverse(3) is pipe.simulator.reverse(3)  # compiled once
+    for out, grads in gj.gradient.items():
+        assert gj.values[out] == pytest.approx(g.values[out], rel=1e-6), out
+        for name, value in grads.items():
+            assert value == pytest.approx(g.gradient[out][name], rel=1e-4), (out, name)
+
+
+def test_parameter_overrides_on_one_pipeline_equal_a_rebuilt_pipeline(base):
+    scenario, pipe, g = base
+    beta = 1.5 * g.parameters["drive.beta"]
+    reused = scenario_gradient(
+        scenario, wrt=["drive.beta"], pipeline=pipe, parameters={"drive.beta": beta}
+    )
+    moved = scenario.with_overrides({"vehicle.parameters": {"drive.beta": beta}})
+    rebuilt = scenario_gradient(moved, wrt=["drive.beta"], rtol=RTOL, atol=ATOL, jit=False)
+    assert reused.parameters["drive.beta"] == beta
+    for out, value in rebuilt.values.items():
+        assert reused.values[out] == pytest.approx(value, rel=1e-12), out
+        assert reused.values[out] != pytest.approx(g.values[out], rel=1e-6), out
+        d = reused.gradient[out]["drive.beta"]
+        assert d == pytest.approx(rebuilt.gradient[out]["drive.beta"], rel=1e-12), out
+
+
+@pytest.mark.parametrize(
+    "over, what",
+    [({"trailer.position": "9 m"}, "axle positions"), ({"drive.tire.pressure": "80 psi"}, "tire")],
+)
+def test_overrides_that_change_the_slab_loading_are_refused(base, over, what):
+    scenario, pipe, _ = base
+    with pytest.raises(ValueError, match=what):
+        scenario_gradient(scenario, wrt=["drive.beta"], pipeline=pipe, parameters=over)

@@ -88,3 +88,18 @@ def test_aggregate_load_of_the_base_case_peaks_after_the_joint():
     peak_ft = float(ds["station"][int(np.argmax(dyn.values))]) / 0.3048
     assert 3.0 < peak_ft < 20.0  # the paper: about 10 ft past the faulted joint
     np.testing.assert_allclose(ds["aggregate_force"].sel(case="static"), 1.0, rtol=1e-12)
+
+
+def test_top_fibre_stress_is_minus_the_bottom_one_for_load_and_curling(base_pipeline):
+    from coupling.setup import Case
+
+    pipe, _ = base_pipeline
+    vehicle = pipe.vehicle
+    bottom = Case(Scenario().with_overrides(REDUCED)).influences(vehicle)
+    top = Case(
+        Scenario().with_overrides({**REDUCED, "analysis.stress_component": "stress_top_xx"})
+    ).influences(vehicle)
+    for b, t in zip(bottom[0].by_axle, top[0].by_axle, strict=True):
+        np.testing.assert_array_equal(t, -b)
+    np.testing.assert_array_equal(top[1], -bottom[1])
+    assert np.abs(bottom[1]).max() > 1e5  # Pa: curling stresses are not all zero

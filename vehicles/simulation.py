@@ -36,6 +36,8 @@ DEFAULT_SPEED = 35 * 0.44704  # m/s (35 mph, the paper's base case)
 # peak tire forces within 0.02 % and the whole force history within 0.06 % of the
 # static load of an rtol 1e-9 reference (benchmarks/bench_vehicles.py).
 DEFAULT_RTOL, DEFAULT_ATOL = 1e-4, 1e-7
+# IDAS took about 19 steps per 0.05 m output station at rtol 1e-8 over faulted slabs
+STEPS_PER_STATION = 25
 
 
 @dataclass
@@ -120,10 +122,13 @@ class Simulator:
     (atol applies to displacements in m and velocities in m/s; force states are
     scaled by 1e4 N). Changing any parameter (including speed and road scales)
     never rebuilds the model. jit: compile the DAE with the C compiler (a few
-    seconds once per Simulator, then about 2-3x faster runs). joint_forces:
+    seconds once per Simulator, then about 2-3x faster runs; the first adjoint
+    compiles its own functions once more, see :func:`jit_available`). joint_forces:
     ``"explicit"`` (default; joint multipliers solved symbolically, an ODE for
     IDAS) or ``"algebraic"`` (semi-explicit index-1 DAE with the multipliers as
-    algebraic states; see :mod:`vehicles.assembly`).
+    algebraic states; see :mod:`vehicles.assembly`). steps_per_checkpoint:
+    IDAS steps between adjoint checkpoints; the default (25 per output station)
+    covers a whole run, so an adjoint sweep does not re-integrate forward.
     """
 
     def __init__(
@@ -138,6 +143,7 @@ class Simulator:
         max_num_steps: int = 200000,
         jit: bool = False,
         joint_forces: str = "explicit",
+        steps_per_checkpoint: int | None = None,
     ):
         if not isinstance(vehicle, Vehicle):
             raise ValueError(f"vehicle = {vehicle!r}: expected a vehicles.Vehicle")
@@ -178,6 +184,16 @@ class Simulator:
                 f"joint_forces = {joint_forces!r}: valid are 'explicit' (ODE) or 'algebraic' (DAE)"
             )
         self.joint_forces = joint_forces
+        if steps_per_checkpoint is None:
+            # about the steps of a whole run at tight tolerance: one checkpoint interval,
+            # so the adjoint sweep never re-integrates the forward problem (about 0.5 kB
+            # per step of IDAS interpolation memory, allocated when an adjoint runs)
+            steps_per_checkpoint = STEPS_PER_STATION * n_out
+        if not (isinstance(steps_per_checkpoint, int | np.integer) and steps_per_checkpoint > 0):
+            raise ValueError(
+                f"steps_per_checkpoint = {steps_per_checkpoint!r}: must be a positive integer"
+            )
+        self.steps_per_checkpoint = int(steps_per_checkpoint)
         self._build(rtol, atol, max_num_steps)
 
     # ---------------------------------------------------------------- building
@@ -208,6 +224,7 @@ class Simulator:
             "calc_ic": False,
             "calc_icB": True,
             "quad_err_con": True,
+            "steps_per_checkpoint": self.steps_per_checkpoint,
             "disable_internal_warnings": True,
             "show_eval_warnings": False,
         }
@@ -261,6 +278,14 @@ class Simulator:
         F = f_out.map(n_out)(X, ca.DM(self.distance).T, ca.repmat(P, 1, n_out))
         self.function = ca.Function("tire_forces", [P], [F], ["p"], ["tire_force"])
         self._f_static = ca.Function("static", [P], [m.f_geometry(pv)[2]])
+
+    def reverse(self, n_seeds: int = 1) -> ca.Function:
+        """``function.reverse(n_seeds)`` (IDAS adjoint), kept so it is built (and with
+        ``jit`` compiled) once per Simulator: ``(p, forces, seeds) -> dJ/dp``."""
+        cache = self.__dict__.setdefault("_reverse", {})
+        if n_seeds not in cache:
+            cache[n_seeds] = self.function.reverse(int(n_seeds))
+        return cache[n_seeds]
 
     # ---------------------------------------------------------------- running
     def values(self, **overrides) -> np.ndarray:
@@ -340,6 +365,13 @@ class Simulator:
             axle_offsets=offsets,
             equilibrium_force=eq,
         )
+
+
+def jit_available() -> bool:
+    """Whether CasADi's JIT (``jit=True``) can run here: it calls ``gcc`` through a shell."""
+    import shutil
+
+    return shutil.which("gcc") is not None
 
 
 def _road_scale(value, name) -> float:
