@@ -75,7 +75,8 @@ def main():
         gw, gc = timed(gradient)
         print(
             f"gradient of {len(outputs)} output(s) {outputs} w.r.t. {len(WRT)} parameters: "
-            f"first call {first:.1f} s (compiles the adjoint), then {gw:.2f} s wall, "
+            f"first call {first:.1f} s (builds{' and compiles' if jit else ''} the adjoint), "
+            f"then {gw:.2f} s wall, "
             f"{gc:.2f} s CPU; gradient/forward = {gw / fw:.2f} wall, {gc / fc:.2f} CPU "
             f"(target <= 4)"
         )

@@ -307,8 +307,9 @@ def scenario_gradient(
     ``"speed"`` and ``"fault_height"``. Derivatives are per SI unit of the parameter.
     IDAS runs at ``rtol``/``atol`` (tight by default: gradients need it, DESIGN.md).
     ``jit``: compile the truck model and its adjoint with the C compiler (default: when
-    ``gcc`` is on the PATH). It costs compile time once per process and pipeline (about
-    10-20 s) and then makes each gradient about 2x cheaper; ``pipeline`` (a
+    a C compiler works here, :func:`vehicles.simulation.jit_available`). It costs compile
+    time once per process and pipeline (about 10-20 s) and then makes each gradient
+    about 2x cheaper; ``pipeline`` (a
     :class:`coupling.run.Pipeline`, e.g. from an earlier call) reuses all of it.
     ``parameters``: truck parameter overrides (dotted names, units allowed) evaluated on
     the same pipeline without rebuilding it, for gradient studies and optimisers, e.g.
@@ -376,7 +377,11 @@ def scenario_gradient(
     clock.stop("post-processing")
 
     clock.start()
-    say(f"adjoint through IDAS ({len(outputs)} output(s), one sweep per level)")
+    say(
+        f"adjoint through IDAS ({len(outputs)} output(s), one sweep per level used"
+        + ("; compiled with gcc on a pipeline's first gradient" if sim.jit else "")
+        + ")"
+    )
     grad_p = {o: np.zeros(len(names)) for o in outputs}
     timings["adjoint sweeps"] = 0
     for lv, p in enumerate(P):

@@ -20,6 +20,7 @@ tolerances (rtol 1e-9): loose-tolerance differences are noise.
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -36,6 +37,11 @@ DEFAULT_SPEED = 35 * 0.44704  # m/s (35 mph, the paper's base case)
 # peak tire forces within 0.02 % and the whole force history within 0.06 % of the
 # static load of an rtol 1e-9 reference (benchmarks/bench_vehicles.py).
 DEFAULT_RTOL, DEFAULT_ATOL = 1e-4, 1e-7
+_JIT_OPTIONS = {
+    "jit": True,
+    "compiler": "shell",
+    "jit_options": {"flags": ["-O2"], "verbose": False},
+}
 # IDAS took about 19 steps per 0.05 m output station at rtol 1e-8 over faulted slabs
 STEPS_PER_STATION = 25
 
@@ -228,14 +234,8 @@ class Simulator:
             "disable_internal_warnings": True,
             "show_eval_warnings": False,
         }
-        jit_opts = {}
-        if self.jit:
-            jit_opts = {
-                "jit": True,
-                "compiler": "shell",
-                "jit_options": {"flags": ["-O2"], "verbose": False},
-            }
-            opts.update(jit_opts)
+        jit_opts = dict(_JIT_OPTIONS) if self.jit else {}
+        opts.update(jit_opts)
         grid = list(self.distance)
         self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
         self._dae, self._opts = dae, opts
@@ -367,11 +367,20 @@ class Simulator:
         )
 
 
+@functools.cache
 def jit_available() -> bool:
-    """Whether CasADi's JIT (``jit=True``) can run here: it calls ``gcc`` through a shell."""
+    """Whether CasADi's JIT (``jit=True``) works here: compiles a one-line function once
+    per process (CasADi calls the C compiler through a shell)."""
     import shutil
 
-    return shutil.which("gcc") is not None
+    if shutil.which("gcc") is None:
+        return False
+    x = ca.SX.sym("x")
+    try:
+        f = ca.Function("jit_probe", [x], [2 * x], _JIT_OPTIONS)
+        return float(f(1.5)) == 3.0
+    except RuntimeError:
+        return False
 
 
 def _road_scale(value, name) -> float:
