@@ -131,29 +131,20 @@ def _force_slope(forces: AxleForces, s: np.ndarray) -> np.ndarray:
 def _checked_overrides(pipe, parameters: dict) -> dict:
     """Truck parameter overrides that keep the pipeline's slab model valid (see
     :func:`scenario_gradient`), converted to SI."""
-    vehicle = pipe.vehicle
-    conv = vehicle.convert(parameters)
-    if not conv:
+    if not parameters:
         return {}
-    pressure_keys = {
-        k
-        for name in vehicle.axle_names
-        for k in (f"{name}.tire.pressure", f"{name}.tire_pressure", "tire.pressure")
-    }
-    model = vehicle.model
-    values = vehicle.parameters
-    values.update(conv)
-    model.validate(values)
+    nominal = pipe.vehicle
+    moved = nominal.with_parameters(parameters)  # validates names, units and ranges
 
-    def geometry(vals):
-        offsets, _, static, _ = model.f_geometry(model.vector(vals))
-        return np.asarray(offsets).ravel(), np.asarray(static).ravel()
+    def pressures(v):
+        return [pipe.case.tire_pressure(v, j) for j in range(len(v.axle_names))]
 
-    (offsets, static), (offsets0, static0) = geometry(values), geometry(vehicle.parameters)
     same = {
-        "axle positions": np.allclose(offsets, offsets0, rtol=1e-12, atol=1e-12),
-        "static axle loads": np.allclose(static, static0, rtol=1e-12, atol=0),
-        "tire pressures": all(conv[k] == vehicle.parameters[k] for k in conv if k in pressure_keys),
+        "axle positions": np.allclose(moved.axle_offsets, nominal.axle_offsets, 1e-12, 1e-12),
+        "static axle loads": np.allclose(
+            moved.static_axle_loads, nominal.static_axle_loads, rtol=1e-12, atol=0
+        ),
+        "tire pressures": pressures(moved) == pressures(nominal),
     }
     changed = [what for what, ok in same.items() if not ok]
     if changed:
@@ -162,7 +153,7 @@ def _checked_overrides(pipe, parameters: dict) -> dict:
             "the pipeline's slab influence functions; put them in the scenario's "
             "vehicle.parameters and build a new pipeline"
         )
-    return conv
+    return nominal.convert(parameters)
 
 
 class _Clock:

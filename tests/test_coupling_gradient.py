@@ -134,3 +134,29 @@ def test_overrides_that_change_the_slab_loading_are_refused(base, over, what):
     scenario, pipe, _ = base
     with pytest.raises(ValueError, match=what):
         scenario_gradient(scenario, wrt=["drive.beta"], pipeline=pipe, parameters=over)
+
+
+FOUR_LEAF_STEPS = {"drive.lsc": 1e-4, "trailer.spacing": 1e-6, "tractor.mass": 1e-4}
+
+
+@pytest.fixture(scope="module")
+def four_leaf():
+    scenario = Scenario().with_overrides({**SMALL, "vehicle.type": "four_leaf"})
+    pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL, jit=False)
+    # cracking's own chain (from damage) is checked on the single leaf above
+    outputs = ("peak_aggregate_load", "slab_damage")
+    g = scenario_gradient(scenario, wrt=list(FOUR_LEAF_STEPS), outputs=outputs, pipeline=pipe)
+    return scenario, pipe, g
+
+
+@pytest.mark.parametrize("name", list(FOUR_LEAF_STEPS))
+def test_four_leaf_gradient_in_load_sharing_spacing_and_mass(four_leaf, name):
+    """Load sharing and masses move the static axle loads, the tandem spacing the axles:
+    the normalisation by static load and the axle offsets are in the chain."""
+    scenario, pipe, g = four_leaf
+    h = FOUR_LEAF_STEPS[name] * abs(g.parameters[name])
+    up = outputs_at(pipe, name, h, scenario)
+    down = outputs_at(pipe, name, -h, scenario)
+    for out in g.values:
+        fd = (up[out] - down[out]) / (2 * h)
+        assert g.gradient[out][name] == pytest.approx(fd, rel=1e-2), (out, name)
