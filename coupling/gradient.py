@@ -14,8 +14,12 @@ uses the active-index subgradient: the derivative of ``max_u R(u, n)`` is that o
 ``R(u*, n)`` at the maximising position ``u*``; it is the exact derivative wherever
 the maximum is attained at a single position (generic), and a valid subgradient
 where two positions tie. The vector-Jacobian product through IDAS is CasADi's
-reverse mode (adjoint sensitivities), one backward sweep per fault level for all
-outputs at once, so the cost does not grow with the number of parameters.
+reverse mode (adjoint sensitivities), one backward sweep per fault level that some
+output uses, for all outputs at once, so the cost does not grow with the number of
+parameters (it grows with the number of outputs). The sweep never re-integrates the
+forward problem (one checkpoint interval, :class:`vehicles.Simulator`), is built once
+per Simulator and, with ``jit``, runs compiled C: about 2.5-3x one forward evaluation
+on the base case (``benchmarks/bench_gradient.py``).
 
 Parameters that can be differentiated: every truck parameter of the compiled model
 (e.g. ``drive.beta``, ``drive.stiffness``, ``steer.tire.pressure``, masses, axle
