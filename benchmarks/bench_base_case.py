@@ -4,7 +4,8 @@
 
 Targets (issue 5): under 60 s with empty caches, under 10 s with warm caches
 (this machine, 2 cores). The slab cache goes to a temporary folder (DYNAPAVE_CACHE)
-so the cold run is really cold.
+so the cold run is really cold; the warm run reads it from disk, as a new process
+would, and a third run reuses what the process already holds.
 """
 
 import os
@@ -21,8 +22,11 @@ def main():
     with tempfile.TemporaryDirectory() as cache:
         os.environ["DYNAPAVE_CACHE"] = cache
         from coupling.run import run_scenario
+        from pavement import slab
 
-        for label in ("cold caches", "warm caches"):
+        for label in ("cold caches", "warm caches (disk)", "warm, same process"):
+            if label == "warm caches (disk)":
+                slab.clear_memory_cache()  # as in a new process: the slab cache is read from disk
             t = time.perf_counter()
             res = run_scenario()
             total = time.perf_counter() - t

@@ -56,6 +56,12 @@ def main():
     print(f"  {'thermal stress':22s} {time.perf_counter() - t:7.3f} s")
     total = time.perf_counter() - t_all
     cpu = time.process_time() - cpu0
+    from pavement import slab as slab_module
+
+    t = time.perf_counter()
+    again = slab.axle_influence(pos, tires_per_side=2, cache_dir=cache)
+    hit_memory = time.perf_counter() - t
+    slab_module.clear_memory_cache()  # as in a new process: read the file
     t = time.perf_counter()
     again = slab.axle_influence(pos, tires_per_side=2, cache_dir=cache)
     hit = time.perf_counter() - t
@@ -63,7 +69,8 @@ def main():
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(
         f"total {total:.2f} s wall, {cpu:.2f} s CPU (target < 10 s); cache hit {hit:.3f} s "
-        f"(target < 0.5 s); peak memory {peak:.0f} MB (target < 2048 MB)"
+        f"from disk (target < 0.5 s), {hit_memory:.4f} s in the same process; "
+        f"peak memory {peak:.0f} MB (target < 2048 MB)"
     )
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     peak_sxx = max(float(dual.stress_bottom_xx.max()), float(single.stress_bottom_xx.max()))

@@ -26,15 +26,21 @@ QUICK_ENV = "DYNAPAVE_QUICK"
 
 
 def default_notebook_dir() -> Path:
-    """The repository's ``notebooks/`` folder (next to the ``coupling`` package)."""
-    return Path(__file__).resolve().parent.parent / "notebooks"
+    """The repository's ``notebooks/`` folder: next to the ``coupling`` package (a
+    checkout or an editable install), else ``notebooks/`` in the current folder (an
+    installed package carries no notebooks: run from the repository)."""
+    beside = Path(__file__).resolve().parent.parent / "notebooks"
+    return beside if beside.is_dir() else Path.cwd() / "notebooks"
 
 
 def notebook_paths(folder: str | os.PathLike | None = None) -> list[Path]:
     """The report notebooks of ``folder`` in order (``NN_name.ipynb``)."""
     folder = Path(folder) if folder is not None else default_notebook_dir()
     if not folder.is_dir():
-        raise ValueError(f"notebooks = {str(folder)!r}: not a folder")
+        raise ValueError(
+            f"notebooks = {str(folder)!r}: not a folder (run from the repository, whose "
+            "notebooks/ holds the reports, or pass --notebooks DIR)"
+        )
     paths = sorted(p for p in folder.glob("*.ipynb") if not p.name.startswith("."))
     if not paths:
         raise ValueError(f"notebooks = {str(folder)!r}: no .ipynb files in it")

@@ -23,6 +23,7 @@ on a Winkler foundation (no bending), so it is left out of the stresses.
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import json
 import os
@@ -550,19 +551,55 @@ def default_cache_dir() -> Path:
     return Path(env) if env else Path.home() / ".cache" / "dynapave"
 
 
+#: loaded cache files kept in this process, most recent last: (path, mtime, size) -> Dataset
+_MEMORY: collections.OrderedDict = collections.OrderedDict()
+MEMORY_CACHE_BYTES = 512 * 2**20  # what the process keeps at most; the oldest go first
+
+
+def clear_memory_cache() -> None:
+    """Forget the cache files this process holds in memory (the files stay on disk)."""
+    _MEMORY.clear()
+
+
+def _stamp(path: Path):
+    try:
+        st = path.stat()
+    except OSError:
+        return None
+    return (str(path), st.st_mtime_ns, st.st_size)
+
+
+def _remember(stamp, ds: xr.Dataset) -> xr.Dataset:
+    """Keep ``ds`` for the file ``stamp``; its arrays become read-only (they are shared)."""
+    for var in ds.variables.values():
+        if isinstance(var.data, np.ndarray):
+            var.data.setflags(write=False)
+    _MEMORY[stamp] = ds
+    while len(_MEMORY) > 1 and sum(d.nbytes for d in _MEMORY.values()) > MEMORY_CACHE_BYTES:
+        _MEMORY.popitem(last=False)
+    return ds.copy(deep=False)
+
+
 def _cached(key, compute, cache_dir):
     """Load ``key`` from the cache or compute and store it (atomic write, corrupt = recompute).
 
-    ``cache_dir=False`` disables the cache.
+    ``cache_dir=False`` disables the cache. A file read (or written) once is kept in
+    memory for the rest of the process while it is unchanged on disk (same path,
+    modification time and size), with read-only arrays, so repeated runs of one
+    pavement (sweeps, notebooks) skip the read.
     """
     if cache_dir is False:
         return compute()
     d = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     path = d / f"slab-{key}.nc"
-    if path.exists():
+    stamp = _stamp(path)
+    if stamp is not None:
+        if stamp in _MEMORY:
+            _MEMORY.move_to_end(stamp)
+            return _MEMORY[stamp].copy(deep=False)
         try:
             with xr.open_dataset(path, engine="h5netcdf") as ds:
-                return ds.load()
+                return _remember(stamp, ds.load())
         except Exception:  # corrupt or partial file: recompute below
             pass
     ds = compute()
@@ -573,5 +610,6 @@ def _cached(key, compute, cache_dir):
         ds.to_netcdf(tmp, engine="h5netcdf")
         os.replace(tmp, path)
     except OSError:
-        pass  # an unwritable cache is not an error
-    return ds
+        return ds  # an unwritable cache is not an error
+    stamp = _stamp(path)
+    return _remember(stamp, ds) if stamp is not None else ds

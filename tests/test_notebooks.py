@@ -105,3 +105,18 @@ def test_report_bad_folder_names_it(tmp_path):
         report.notebook_paths(tmp_path)
     with pytest.raises(ValueError, match="not a folder"):
         report.notebook_paths(tmp_path / "missing")
+
+
+def test_installed_package_finds_the_notebooks_of_the_current_folder(tmp_path, monkeypatch):
+    from coupling import report
+
+    site = tmp_path / "site-packages" / "coupling"
+    site.mkdir(parents=True)
+    monkeypatch.setattr(report, "__file__", str(site / "report.py"))  # no notebooks beside
+    monkeypatch.chdir(tmp_path)
+    assert report.default_notebook_dir() == tmp_path / "notebooks"
+    with pytest.raises(ValueError, match="run from the repository"):
+        report.notebook_paths()
+    (tmp_path / "notebooks").mkdir()
+    (tmp_path / "notebooks" / "01_x.ipynb").write_text("{}")
+    assert report.notebook_paths() == [tmp_path / "notebooks" / "01_x.ipynb"]

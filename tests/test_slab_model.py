@@ -212,3 +212,23 @@ def test_bad_load_input(small):
         small.axle_influence([1.0], cache_dir=False, axle_load="2 kip", track=1.8)
     with pytest.raises(ValueError, match="positions"):
         small.axle_influence([20.0], cache_dir=False, track=1.8)
+
+
+def test_cache_file_is_kept_in_memory_read_only_while_unchanged(small, tmp_path):
+    from pavement.slab import clear_memory_cache
+
+    kw = dict(cache_dir=tmp_path, tires_per_side=1, track=1.8)
+    a = small.axle_influence([1.0, 3.0], **kw)
+    (path,) = tmp_path.glob("slab-*.nc")
+    stamp = path.stat().st_mtime_ns
+    b = small.axle_influence([1.0, 3.0], **kw)  # from memory: the file is not read again
+    assert b.deflection.values is a.deflection.values
+    with pytest.raises(ValueError, match="read-only"):
+        b.deflection.values[0, 0] = 0.0  # shared arrays cannot be spoilt in place
+    b.attrs["note"] = "changed"  # attributes are per copy
+    assert "note" not in small.axle_influence([1.0, 3.0], **kw).attrs
+    clear_memory_cache()
+    c = small.axle_influence([1.0, 3.0], **kw)  # read from disk again, same numbers
+    assert c.deflection.values is not a.deflection.values
+    xr.testing.assert_identical(a, c)
+    assert path.stat().st_mtime_ns == stamp
