@@ -136,7 +136,12 @@ def test_overrides_that_change_the_slab_loading_are_refused(base, over, what):
         scenario_gradient(scenario, wrt=["drive.beta"], pipeline=pipe, parameters=over)
 
 
-FOUR_LEAF_STEPS = {"drive.lsc": 1e-4, "trailer.spacing": 1e-6, "tractor.mass": 1e-4}
+FOUR_LEAF_STEPS = {
+    "drive.lsc": 1e-4,
+    "trailer.spacing": 1e-6,
+    "tractor.mass": 1e-4,
+    "drive.tire.pressure": 1e-4,
+}
 
 
 @pytest.fixture(scope="module")
@@ -150,9 +155,11 @@ def four_leaf():
 
 
 @pytest.mark.parametrize("name", list(FOUR_LEAF_STEPS))
-def test_four_leaf_gradient_in_load_sharing_spacing_and_mass(four_leaf, name):
+def test_four_leaf_gradient_in_load_sharing_spacing_mass_and_tire_pressure(four_leaf, name):
     """Load sharing and masses move the static axle loads, the tandem spacing the axles:
-    the normalisation by static load and the axle offsets are in the chain."""
+    the normalisation by static load and the axle offsets are in the chain. Tire
+    pressure acts through the tire model (the slab's tire patch stays nominal on both
+    sides, as documented in coupling.gradient)."""
     scenario, pipe, g = four_leaf
     h = FOUR_LEAF_STEPS[name] * abs(g.parameters[name])
     up = outputs_at(pipe, name, h, scenario)
