@@ -4,10 +4,13 @@ worker processes (issue 6 target: speed-up >= 1.7 on this machine's 2 cores).
     python benchmarks/bench_sweep.py                 # the real pipeline, reduced scenario
     python benchmarks/bench_sweep.py --runner cpu    # a 1 s CPU-bound stand-in per point
 
-The real-pipeline points are a reduced scenario (15 ft slabs, 5 slabs crossed, 2 years,
-fault held constant) over fault height x speed x tire pressure (4 x 3 x 2). Each run has
-its own empty slab cache (DYNAPAVE_CACHE), so neither run reuses the other's work. The
-parallel time includes starting the cluster. Prints both times and the speed-up.
+The real-pipeline points are the report notebooks' reduced scenario (30 ft slabs, 7
+slabs crossed, 3 years, fault held constant; about 1-2 s a point) over fault height x
+speed x tire pressure (4 x 3 x 2). ``--small`` takes 15 ft slabs, 5 slabs, 2 years and
+0.25 m stations instead (a few tenths of a second a point, so the cluster's start-up
+dominates). Each run has its own empty slab cache (DYNAPAVE_CACHE), so neither run
+reuses the other's work. The parallel time includes starting the cluster. Prints both
+times, the speed-up and what the machine allows at best right now.
 """
 
 from __future__ import annotations
@@ -24,6 +27,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, 
 from coupling.study import Study, default_runner, run_study  # noqa: E402
 
 REDUCED = {
+    "analysis.n_slabs_simulated": 7,
+    "analysis.transient_slabs": 2,
+    "traffic.years": 3,
+    "analysis.fault_feedback": False,
+}
+SMALL = {
     "pavement.joint_spacing": "15 ft",
     "analysis.output_spacing": "0.25 m",
     "analysis.n_slabs_simulated": 5,
@@ -100,9 +109,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runner", choices=["real", "cpu"], default="real")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--small", action="store_true", help="smaller, faster points")
     args = parser.parse_args()
     outputs = None if args.runner == "real" else ["peak_normalised_aggregate_load", "slab_cracking"]
-    study = Study(vary=VARY, fixed=REDUCED, outputs=outputs, name="bench")
+    fixed = SMALL if args.small else REDUCED
+    study = Study(vary=VARY, fixed=fixed, outputs=outputs, name="bench")
     runner = default_runner if args.runner == "real" else cpu_runner
     shape = " x ".join(map(str, study.shape))
     print(f"study: {len(study)} points ({shape}), runner {args.runner}")

@@ -267,3 +267,11 @@ def test_library_vehicles_pickle_custom_ones_say_why_not():
     assert w.parameters == v.parameters
     with pytest.raises(TypeError, match="custom vehicle"):
         pickle.dumps(quarter_car())
+
+
+def test_jit_is_reported_unavailable_without_a_compiler(monkeypatch):
+    from vehicles import simulation
+
+    probe = simulation.jit_available.__wrapped__  # the uncached check
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    assert probe() is False
