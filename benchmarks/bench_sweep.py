@@ -4,13 +4,19 @@ worker processes (issue 6 target: speed-up >= 1.7 on this machine's 2 cores).
     python benchmarks/bench_sweep.py                 # the real pipeline, reduced scenario
     python benchmarks/bench_sweep.py --runner cpu    # a 1 s CPU-bound stand-in per point
 
-The real-pipeline points are the report notebooks' reduced scenario (30 ft slabs, 7
-slabs crossed, 3 years, fault held constant; about 1-2 s a point) over fault height x
-speed x tire pressure (4 x 3 x 2). ``--small`` takes 15 ft slabs, 5 slabs, 2 years and
-0.25 m stations instead (a few tenths of a second a point, so the cluster's start-up
-dominates). Each run has its own empty slab cache (DYNAPAVE_CACHE), so neither run
-reuses the other's work. The parallel time includes starting the cluster. Prints both
-times, the speed-up and what the machine allows at best right now.
+The real-pipeline points vary fault height x speed x tire pressure (4 x 3 x 2) around
+a scenario of ``--size``:
+
+- ``full`` (default): the paper's base case size (20 slabs, 15 years, faults growing
+  and fed back through 4 fault levels; about 7 s a point);
+- ``reduced``: the report notebooks' reduced size (7 slabs, 3 years; about 1 s);
+- ``small``: 15 ft slabs, 5 slabs, 2 years, 0.25 m stations (a few tenths of a second).
+
+Each run has its own empty slab cache (DYNAPAVE_CACHE), so neither run reuses the
+other's work; building the slab model (several seconds) is serial work in both, and
+the parallel time includes starting the cluster, so small points cannot show a
+speed-up. Prints both times, the speed-up and what the machine allows at best right
+now (two CPU-bound processes against one).
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, 
 
 from coupling.study import Study, default_runner, run_study  # noqa: E402
 
+FULL: dict = {}
 REDUCED = {
     "analysis.n_slabs_simulated": 7,
     "analysis.transient_slabs": 2,
@@ -109,14 +116,14 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runner", choices=["real", "cpu"], default="real")
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--small", action="store_true", help="smaller, faster points")
+    parser.add_argument("--size", choices=["full", "reduced", "small"], default="full")
     args = parser.parse_args()
     outputs = None if args.runner == "real" else ["peak_normalised_aggregate_load", "slab_cracking"]
-    fixed = SMALL if args.small else REDUCED
+    fixed = {"full": FULL, "reduced": REDUCED, "small": SMALL}[args.size]
     study = Study(vary=VARY, fixed=fixed, outputs=outputs, name="bench")
     runner = default_runner if args.runner == "real" else cpu_runner
     shape = " x ".join(map(str, study.shape))
-    print(f"study: {len(study)} points ({shape}), runner {args.runner}")
+    print(f"study: {len(study)} points ({shape}), runner {args.runner}, size {args.size}")
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     t_serial, ds_serial = timed_run(study, "serial", None, runner)
     per_point = t_serial / len(study)

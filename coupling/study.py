@@ -772,6 +772,24 @@ def _trace_text(err: BaseException) -> str:
     return "".join(traceback.format_exception(err))
 
 
+def _prepare_slab_caches(scenario_tomls, say: Progress) -> None:
+    """Compute, in this process, the slab influence functions the points need, into the
+    disk cache the local workers share: each distinct pavement is built once instead
+    of once per worker (the FE build is the largest part of a cold point)."""
+    from coupling.setup import Case
+
+    seen = set()
+    for text_ in scenario_tomls:
+        scenario = Scenario.from_toml(text_)
+        key = repr((scenario.pavement, scenario.vehicle, scenario.climate, scenario.analysis))
+        if key in seen:
+            continue
+        seen.add(key)
+        case = Case(scenario)
+        case.influences(case.vehicle())
+    say(f"slab influence functions ready for {len(seen)} pavement and truck configuration(s)")
+
+
 def run_study(
     study: Study | str | os.PathLike,
     out_dir: str | os.PathLike,
@@ -830,6 +848,8 @@ def run_study(
         say(f"{line}, ETA {_eta_text(eta)}")
 
     outputs = tuple(study.outputs)
+    if todo and scheduler is None and runner is default_runner:
+        _prepare_slab_caches(todo.values(), say)
     if todo and scheduler == "serial":
         for k, text_ in todo.items():
             record(k, _compute_point(runner, text_, outputs))

@@ -535,3 +535,29 @@ def test_real_pipeline_point_through_the_default_runner(tmp_path):
     assert float(ds["final_fault_height_in"]) == pytest.approx(0.5, rel=1e-12)
     assert (ds["fault_height"] == 0.5 * INCH).all()  # fault held constant
     assert 1.0 < float(ds["peak_normalised_aggregate_load"]) < 1.5
+
+
+@pytest.mark.slow
+def test_slab_caches_are_prepared_once_for_the_local_workers(tmp_path, monkeypatch):
+    """Before a local cluster starts, the client computes each distinct slab loading
+    once into the shared disk cache; a worker (here: this process with its memory
+    cleared) then reads it and never builds the FE model."""
+    from coupling.setup import Case
+    from coupling.study import _prepare_slab_caches
+    from pavement import slab
+
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    st = Study(vary={"vehicle.speed": ["35 mph", "55 mph"]}, fixed=REDUCED)
+    lines = []
+    _prepare_slab_caches([s.to_toml() for s in st.scenarios], lines.append)
+    assert lines == ["slab influence functions ready for 2 pavement and truck configuration(s)"]
+    assert len(list(tmp_path.glob("slab-*.nc"))) >= 2  # axle influences and curling
+    slab.clear_memory_cache()
+
+    def no_build(self):
+        raise AssertionError("the FE model was built although the cache was prepared")
+
+    monkeypatch.setattr(slab.SlabModel, "_build", no_build)
+    case = Case(st.scenarios[1])
+    infl, thermal, _ = case.influences(case.vehicle())
+    assert infl.by_axle[0].shape[0] == infl.positions.size and thermal.shape[0] >= 1
