@@ -808,6 +808,9 @@ def run_study(
     ``runner(scenario_toml) -> xr.Dataset``: a picklable module-level function run on
     the workers (default: the full pipeline, :func:`default_runner`).
     ``progress(message)`` gets a line per completed point (done/total, failures, ETA).
+    On a new local cluster with the default runner, the slab influence functions of
+    the points are computed first, once, in this process (the workers share its disk
+    cache), so the workers do not each build the same FE model.
     Writes ``out_dir/points/<key>.nc`` per point as it completes and ``out_dir/study.nc``.
     """
     if not isinstance(study, Study):

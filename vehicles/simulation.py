@@ -42,7 +42,7 @@ _JIT_OPTIONS = {
     "compiler": "shell",
     "jit_options": {"flags": ["-O2"], "verbose": False},
 }
-# IDAS took about 19 steps per 0.05 m output station at rtol 1e-8 over faulted slabs
+# IDAS took about 19 steps per output station (0.1 m apart) at rtol 1e-8 over faulted slabs
 STEPS_PER_STATION = 25
 
 
@@ -128,8 +128,8 @@ class Simulator:
     (atol applies to displacements in m and velocities in m/s; force states are
     scaled by 1e4 N). Changing any parameter (including speed and road scales)
     never rebuilds the model. jit: compile the DAE with the C compiler (a few
-    seconds once per Simulator, then about 2-3x faster runs; the first adjoint
-    compiles its own functions once more, see :func:`jit_available`). joint_forces:
+    seconds once per Simulator, then about 2-3x faster runs; the first
+    :meth:`reverse` of each size compiles the adjoint once more). joint_forces:
     ``"explicit"`` (default; joint multipliers solved symbolically, an ODE for
     IDAS) or ``"algebraic"`` (semi-explicit index-1 DAE with the multipliers as
     algebraic states; see :mod:`vehicles.assembly`). steps_per_checkpoint:
@@ -192,7 +192,7 @@ class Simulator:
         self.joint_forces = joint_forces
         if steps_per_checkpoint is None:
             # about the steps of a whole run at tight tolerance: one checkpoint interval,
-            # so the adjoint sweep never re-integrates the forward problem (about 0.5 kB
+            # so the adjoint sweep never re-integrates the forward problem (about 0.7 kB
             # per step of IDAS interpolation memory, allocated when an adjoint runs)
             steps_per_checkpoint = STEPS_PER_STATION * n_out
         if not (isinstance(steps_per_checkpoint, int | np.integer) and steps_per_checkpoint > 0):
@@ -200,6 +200,7 @@ class Simulator:
                 f"steps_per_checkpoint = {steps_per_checkpoint!r}: must be a positive integer"
             )
         self.steps_per_checkpoint = int(steps_per_checkpoint)
+        self._reverse: dict[int, ca.Function] = {}
         self._build(rtol, atol, max_num_steps)
 
     # ---------------------------------------------------------------- building
@@ -282,10 +283,9 @@ class Simulator:
     def reverse(self, n_seeds: int = 1) -> ca.Function:
         """``function.reverse(n_seeds)`` (IDAS adjoint), kept so it is built (and with
         ``jit`` compiled) once per Simulator: ``(p, forces, seeds) -> dJ/dp``."""
-        cache = self.__dict__.setdefault("_reverse", {})
-        if n_seeds not in cache:
-            cache[n_seeds] = self.function.reverse(int(n_seeds))
-        return cache[n_seeds]
+        if n_seeds not in self._reverse:
+            self._reverse[n_seeds] = self.function.reverse(int(n_seeds))
+        return self._reverse[n_seeds]
 
     # ---------------------------------------------------------------- running
     def values(self, **overrides) -> np.ndarray:
