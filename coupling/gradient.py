@@ -97,10 +97,16 @@ def _elementwise_derivative(fn):
     return evaluate
 
 
-@functools.cache
 def _damage_law_derivative(law: str):
-    """Damage per repetition and its derivative (kept: built once per law and size)."""
-    return _elementwise_derivative(lambda x: damage_laws.damage_per_repetition(x, law=law))
+    """Damage per repetition and its derivative (closed form, numpy)."""
+
+    def evaluate(x: np.ndarray):
+        return (
+            damage_laws.damage_per_repetition(x, law=law),
+            damage_laws.damage_per_repetition_slope(x, law=law),
+        )
+
+    return evaluate
 
 
 @functools.cache
@@ -250,9 +256,9 @@ def _damage_outputs(pipe, forces_by_level, levels, mix, scatter, wanted, values,
         c, dc = level_weights(levels, float(fault))
         forces = mix(c)
         for k in pipe.slabs:
-            R = op.response(forces, pipe.joints[k])
-            ustar = np.argmax(R, axis=0)
-            sigma = R[ustar, nodes]
+            R = op.response_by_node(forces, pipe.joints[k])  # (node, u): fast argmax
+            ustar = np.argmax(R, axis=1)
+            sigma = R[nodes, ustar]
             d, dd = per_rep((sigma[None, :] + thermal) / mr)
             D += pipe.passes[y] / K * (shares @ d)
             memo.append((y, k, ustar, pipe.passes[y] / K * (shares @ dd) / mr, c, dc))

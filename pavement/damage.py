@@ -187,6 +187,28 @@ def damage_per_repetition(
     return np.where(sr >= _PCA_UPPER, upper, np.where(sr > _PCA_ENDURANCE, middle, 0.0))
 
 
+def damage_per_repetition_slope(
+    stress_ratio, law: str = "mepdg", *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0
+):
+    """d(1/N)/d(SR) of :func:`damage_per_repetition`, closed form (numpy arrays).
+
+    MEPDG: ``ln10 C1 C2 SR^-(C2+1) / N``; PCA: ``ln10 B / N`` on the log-linear branch,
+    ``(E/C) ((SR - D)/C)^(E-1)`` between the endurance limit and 0.55, 0 below it.
+    Equal to CasADi's derivative of the same expression (tests).
+    """
+    law = _check_law(law)
+    sr = np.asarray(_as_numeric(stress_ratio, "stress_ratio"), dtype=float)
+    value = damage_per_repetition(sr, law, C1=C1, C2=C2, offset=offset)
+    if law == "mepdg":
+        safe = np.where(sr > 0, sr, 1.0)
+        return np.where(sr > 0, _LN10 * C1 * C2 * safe ** (-C2 - 1.0) * value, 0.0)
+    mid = np.clip(sr, _PCA_ENDURANCE, _PCA_UPPER)
+    middle = _PCA_E / _PCA_C * ((mid - _PCA_D) / _PCA_C) ** (_PCA_E - 1.0)
+    return np.where(
+        sr >= _PCA_UPPER, _LN10 * _PCA_B * value, np.where(sr > _PCA_ENDURANCE, middle, 0.0)
+    )
+
+
 def miner_damage(n, N):
     """Miner's damage ``n / N`` (dimensionless) for ``n`` applied and ``N`` allowable repetitions.
 

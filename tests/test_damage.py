@@ -293,3 +293,28 @@ def test_gradient_of_slab_cracking_through_the_whole_damage_chain(law):
     fd = (node_cracking(sr0 + h) - node_cracking(sr0 - h)) / (2 * h)
     np.testing.assert_allclose(exact, areas / areas.sum() * fd, rtol=1e-6)
     assert np.all(exact > 0)
+
+
+@pytest.mark.parametrize("law", ["mepdg", "pca"])
+def test_damage_slope_is_the_derivative_of_the_damage_law(law):
+    """The closed-form slope (used by the gradient) equals CasADi's derivative of the
+    same expression, on every branch and at the branch points' sides."""
+    import casadi as ca
+
+    from pavement.damage import damage_per_repetition, damage_per_repetition_slope
+
+    sr = np.concatenate(
+        [np.linspace(-0.2, 1.4, 801), [0.0, 0.45 - 1e-9, 0.45 + 1e-9, 0.55 - 1e-9, 0.55]]
+    )
+    x = ca.SX.sym("x")
+    d = ca.Function("d", [x], [ca.gradient(damage_per_repetition(x, law), x)])
+    expected = np.array([float(d(v)) for v in sr])
+    got = damage_per_repetition_slope(sr, law)
+    # exactly at SR = 0.55 CasADi's fmax splits the derivative between the branches;
+    # the closed form takes the branch whose value is used (the log-linear one)
+    tie = sr == 0.55
+    np.testing.assert_allclose(got[~tie], expected[~tie], rtol=1e-12, atol=1e-300)
+    if law == "pca":
+        upper = damage_per_repetition(np.array([0.55]), law) * np.log(10) * 12.077
+        np.testing.assert_allclose(got[tie], upper[0], rtol=1e-12)
+    assert np.any(got > 0) and np.all(got >= 0)
