@@ -18,7 +18,7 @@ reverse mode (adjoint sensitivities), one backward sweep per fault level that so
 output uses, for all outputs at once, so the cost does not grow with the number of
 parameters (it grows with the number of outputs). The sweep never re-integrates the
 forward problem (one checkpoint interval, :class:`vehicles.Simulator`), is built once
-per Simulator and, with ``jit``, runs compiled C: about 2.5-3x one forward evaluation
+per Simulator and, with ``jit``, runs compiled C: about 3.2-3.9x one forward evaluation
 on the base case (``benchmarks/bench_gradient.py``).
 
 Parameters that can be differentiated: every truck parameter of the compiled model
@@ -310,7 +310,7 @@ def scenario_gradient(
     ``jit``: compile the truck model and its adjoint with the C compiler (default: when
     a C compiler works here, :func:`vehicles.simulation.jit_available`). It costs compile
     time once per process and pipeline (about 10-20 s) and then makes each gradient
-    about 2x cheaper; ``pipeline`` (a
+    about 3x cheaper; ``pipeline`` (a
     :class:`coupling.run.Pipeline`, e.g. from an earlier call) reuses all of it.
     ``parameters``: truck parameter overrides (dotted names, units allowed) evaluated on
     the same pipeline without rebuilding it, for gradient studies and optimisers, e.g.

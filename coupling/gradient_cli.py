@@ -78,8 +78,8 @@ def add_gradient_parser(sub) -> None:
     p.add_argument(
         "--no-jit",
         action="store_true",
-        help="do not compile the truck model with gcc (default: compile when gcc is found;"
-        " about 10-20 s once, then each adjoint sweep is about 2x cheaper)",
+        help="do not compile the truck model with gcc (default: compile when gcc works;"
+        " about 10-20 s once, then each gradient is about 3x cheaper)",
     )
     p.add_argument("--json", action="store_true", help="print the result as JSON on stdout")
     p.set_defaults(func=cmd_gradient)
