@@ -44,12 +44,13 @@ import time
 import casadi as ca
 import numpy as np
 
-from coupling import life, principal_life
+from coupling import principal_life
 from coupling.fault_levels import level_weights, level_weights_vjp, mix_forces, mix_forces_vjp
 from coupling.gradient_result import GradientResult
 from coupling.measures import OUTPUTS as MEASURES
 from coupling.measures import UNITS as MEASURE_UNITS
 from coupling.measures import cracking_measures, cracking_measures_vjp
+from coupling.mode_pair_adjoint import damage_by_year_pair, damage_by_year_pair_vjp
 from coupling.one_pass import AxleForces, aggregate_force, aggregate_force_vjp
 from coupling.wander import weighted_sum
 from dynapave.errors import ScenarioError
@@ -157,46 +158,62 @@ def _slab_outputs(pipe, forces_by_level, wanted):
 
     if pipe.tensor is not None:
         return _principal_slab_outputs(pipe, forces_by_level, wanted)
-    # with lateral wander the damage is the weighted sum over the points' passes
+    # with lateral wander the damage is the weighted sum over the points' passes; both
+    # modes from one pass per point, all outputs' products at once (coupling.mode_pair_adjoint)
     points = pipe.lateral_points()
-    runs = {
-        m: [(w, *life.damage_by_year(**pipe.life_inputs(forces_by_level, m, k))) for w, k in points]
-        for m in MODES
-    }
+    used = _levels_used(pipe)
+    runs = [
+        (
+            w,
+            *damage_by_year_pair(
+                **pipe.life_inputs(forces_by_level, "bottom_up", k), levels_used=used
+            ),
+        )
+        for w, k in points
+    ]
     final = np.stack(
-        [weighted_sum([r[0] for r in runs[m]], [r[1][-1] for r in runs[m]]) for m in MODES]
+        [weighted_sum([r[0] for r in runs], [r[1][i][-1] for r in runs]) for i in range(len(MODES))]
     )  # (mode, node)
     laws = pipe.case.cracking_laws
     measures = cracking_measures(final, pipe.areas, pipe.fractions, laws)
-    values, adj = {}, {}
-    n_axles = forces_by_level[0].force.shape[0]
-    for out in wanted:
-        values[out] = float(measures[out])
-        seed, scatter_bar = cracking_measures_vjp(final, pipe.areas, laws, out)
-        a = {
-            "F": [np.zeros_like(f.force) for f in forces_by_level],
-            "offsets": np.zeros(n_axles),
+    values = {out: float(measures[out]) for out in wanted}
+    both = [cracking_measures_vjp(final, pipe.areas, laws, o) for o in wanted]
+    seeds = np.stack([b[0] for b in both])  # (output, mode, node)
+    scatter = [b[1] for b in both]
+    n_out, n_axles = len(wanted), forces_by_level[0].force.shape[0]
+    level_bars = [np.zeros((n_out, *f.force.shape)) for f in forces_by_level]
+    offsets_bar, faults_bar = np.zeros((n_out, n_axles)), np.zeros((n_out, pipe.faults.size))
+    thermal_bar = np.zeros((n_out, len(MODES), seeds.shape[-1]))
+    for w, cumulative, record in runs:
+        damage_bar = np.zeros((n_out, *cumulative.shape))  # (output, mode, year, node)
+        damage_bar[:, :, -1] = w * seeds
+        bars, off, fault, therm = damage_by_year_pair_vjp(record, damage_bar)
+        for total, b in zip(level_bars, bars, strict=True):
+            total += b
+        offsets_bar += off
+        faults_bar += fault
+        thermal_bar += therm
+    # thermal = +-(g_bin + g_built_in) * unit response: top-down has minus
+    built_in = np.einsum("omn,m,n->o", thermal_bar, [1.0, -1.0], pipe.thermal_unit)
+    adj = {
+        out: {
+            "F": [b[o] for b in level_bars],
+            "offsets": offsets_bar[o],
             "static": np.zeros(n_axles),  # static loads do not enter
-            "fault": 0.0,
-            "built_in_gradient": 0.0,
-            "fatigue_scatter": scatter_bar,
+            "fault": pipe.case.fault_history_vjp(pipe.passes, faults_bar[o]),
+            "built_in_gradient": float(built_in[o]),
+            "fatigue_scatter": scatter[o],
         }
-        for i, mode in enumerate(MODES):
-            for w, cumulative, record in runs[mode]:
-                cumulative_bar = np.zeros_like(cumulative)
-                cumulative_bar[-1] = w * seed[i]
-                level_bars, offsets_bar, faults_bar, thermal_bar = life.damage_by_year_vjp(
-                    record, cumulative_bar, with_thermal=True
-                )
-                for total, b in zip(a["F"], level_bars, strict=True):
-                    total += b
-                a["offsets"] += offsets_bar
-                a["fault"] += pipe.case.fault_history_vjp(pipe.passes, faults_bar)
-                # thermal = +-(g_bin + g_built_in) * unit response: top-down has minus
-                sign = -1.0 if mode == "top_down" else 1.0
-                a["built_in_gradient"] += sign * float(thermal_bar.sum(axis=0) @ pipe.thermal_unit)
-        adj[out] = a
+        for o, out in enumerate(wanted)
+    }
     return values, adj
+
+
+def _levels_used(pipe) -> list[int]:
+    """Indices of the fault levels whose forces some year mixes in (the others need not
+    bound the candidate positions of the pass)."""
+    weights = [level_weights(pipe.levels, float(f))[0] for f in set(pipe.faults.tolist())]
+    return [i for i in range(len(pipe.levels)) if any(w[i] for w in weights)]
 
 
 def _principal_slab_outputs(pipe, forces_by_level, wanted):

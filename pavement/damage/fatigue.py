@@ -44,6 +44,7 @@ __all__ = [
     "allowable_repetitions",
     "damage_per_repetition",
     "damage_per_repetition_slope",
+    "damage_per_repetition_with_slope",
     "miner_damage",
     "cumulative_miner_damage",
     "miner_sum",
@@ -163,6 +164,32 @@ def damage_per_repetition_slope(
     return np.where(
         sr >= _PCA_UPPER, _LN10 * _PCA_B * value, np.where(sr > _PCA_ENDURANCE, middle, 0.0)
     )
+
+
+def damage_per_repetition_with_slope(
+    stress_ratio, law: str = "mepdg", *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0
+):
+    """``(value, slope)``: :func:`damage_per_repetition` (the same numbers to the bit) and
+    its slope d(1/N)/d(SR) (:func:`damage_per_repetition_slope`, equal to rounding) from
+    one evaluation of the law (numpy arrays): MEPDG's power ``SR^-C2`` is computed once,
+    the slope is ``ln10 C1 C2 SR^-C2 / SR / N``."""
+    law = _check_law(law)
+    sr = np.asarray(as_numeric(stress_ratio, "stress_ratio"), dtype=float)
+    if law != "mepdg":
+        value = damage_per_repetition(sr, law, C1=C1, C2=C2, offset=offset)
+        return value, damage_per_repetition_slope(sr, law, C1=C1, C2=C2, offset=offset)
+    positive = sr > 0
+    safe = np.where(positive, sr, 1.0)
+    power = np.power(safe, -C2)
+    value = power * C1  # then the operations of damage_per_repetition, in its order
+    value += offset
+    value *= -_LN10
+    np.exp(value, out=value)
+    np.copyto(value, 0.0, where=~positive)
+    power /= safe
+    power *= _LN10 * C1 * C2
+    power *= value  # zero where SR <= 0 (the value is)
+    return value, power
 
 
 def miner_damage(n, N):

@@ -1,0 +1,282 @@
+"""Both cracking modes' damage by year from one pass, kept for the gradient, and its
+vector-Jacobian product for several outputs at once.
+
+Forward: the dynamic damage of :func:`coupling.mode_pair.service_life_pair` (the same
+numbers to the bit: the pass at the candidate steer positions of
+:mod:`coupling.peak_candidates`, then :func:`coupling.life.damage_per_pass` per mode and
+Miner's sum), plus each node's maximising steer position per slab and repetition group.
+The candidates hold every position whose response can reach the extreme (ties within
+rounding included), in increasing order, so the first maximising candidate is the first
+maximising position of the full pass (:meth:`coupling.one_pass.PassOperator.pass_maximum`
+with ``return_index``, ties broken the same way); the top fibre's maximum is minus the
+bottom response's minimum, at the first minimising position.
+
+Backward (:func:`damage_by_year_pair_vjp`): :func:`coupling.life.damage_by_year_vjp` of
+both modes for a stack of output seeds. The fatigue law's slope is evaluated once per
+pass, with the damage (not once per output and mode); the seeds of all outputs go
+through the pass maximum together (the influence, its slope and the forces at the
+maximising positions gathered once per fault state), and their scatter onto the force
+histories is one ``bincount``. The chain is linear after the fatigue law, so the
+products are those of the per-output sweep, summed in another order (equal to rounding).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coupling import progress
+from coupling.fault_levels import level_weights, mix_forces
+from coupling.life import combined_stress_ratio, pass_average
+from coupling.one_pass import AxleForces, PassOperator
+from coupling.peak_candidates import PeakCandidates, force_bounds
+from pavement import damage
+
+#: cracking modes: the bottom fibre's tension (bottom-up), the top fibre's (top-down)
+MODES = ("bottom_up", "top_down")
+
+
+@dataclass
+class PairState:
+    """One fault height's pass for both modes: the level weights, the mixed forces, per
+    mode the maximising steer positions (indices into the operator's ``u``, (n_groups,
+    n_slabs, n_nodes)), the damage per pass, and ``gain`` (n_groups, n_slabs, n_nodes):
+    d(damage per pass of node n) / d(peak load stress) (per Pa), the fatigue law's slope
+    weighted by the bins' traffic shares and averaged over the slabs."""
+
+    weights: np.ndarray
+    forces: AxleForces
+    index: tuple
+    rate: tuple
+    gain: tuple
+
+
+@dataclass
+class PairRecord:
+    """What :func:`damage_by_year_pair` keeps for :func:`damage_by_year_pair_vjp`: its
+    inputs and one :class:`PairState` per distinct fault height."""
+
+    inputs: dict
+    at_fault: dict
+
+
+def _first_extreme(positions, fg: np.ndarray, reduce):
+    """Each node's extreme (``reduce``: ``np.maximum`` or ``np.minimum``) of the response
+    at its kept positions (:class:`coupling.peak_candidates.NodePositions`) and the first
+    position (index into ``u``) where it is reached."""
+    r = positions.response(fg)
+    extreme = reduce.reduceat(r, positions.start)
+    counts = np.diff(np.append(positions.start, r.size))
+    order = np.arange(r.size)
+    first = np.minimum.reduceat(
+        np.where(r == np.repeat(extreme, counts), order, r.size), positions.start
+    )
+    return extreme, positions.position[first]
+
+
+def _full_extremes(operator: PassOperator, f: np.ndarray, axles: slice):
+    """The full pass's maximum and minimum per node with their first positions."""
+    R = np.einsum("ju,jun->un", f[axles], operator.influence[axles])
+    return R.max(axis=0), R.argmax(axis=0), R.min(axis=0), R.argmin(axis=0)
+
+
+def extremes_with_index(candidates: PeakCandidates, operator: PassOperator, forces, joints, slabs):
+    """``(bottom, top, bottom_index, top_index)``, each (n_groups, n_slabs, n_nodes) with a
+    group axis also without groups: the pass maximum of the response and of its negative
+    (as :meth:`coupling.peak_candidates.PeakCandidates.extremes`) and the first steer
+    positions reaching them (as :meth:`coupling.one_pass.PassOperator.pass_maximum` of
+    ``operator`` and of ``operator.negated()`` with ``return_index``). A slab whose
+    forces leave the candidates' bounds is searched over every position."""
+    shape = (len(candidates.groups), len(slabs), candidates.groups[0].upper.start.size)
+    high, low = np.empty(shape), np.empty(shape)
+    i_high, i_low = np.empty(shape, int), np.empty(shape, int)
+    for s, k in enumerate(slabs):
+        f = forces.at_steer(joints[k] + operator.u)
+        covered = candidates.covers(f)
+        for g, group in enumerate(candidates.groups):
+            if covered:
+                fg = f[group.axles]
+                high[g, s], i_high[g, s] = _first_extreme(group.upper, fg, np.maximum)
+                low[g, s], i_low[g, s] = _first_extreme(group.lower, fg, np.minimum)
+            else:
+                high[g, s], i_high[g, s], low[g, s], i_low[g, s] = _full_extremes(
+                    operator, f, group.axles
+                )
+            low[g, s] *= -1.0
+            progress.advance(f"slab {s + 1} of {len(slabs)}")
+    return high, low, i_high, i_low
+
+
+def _rate_and_gain(peak, thermal, shares, modulus_of_rupture: float, law: str, n_slabs: int):
+    """Damage per pass (:func:`coupling.life.damage_per_pass`, the same numbers) and its
+    derivative in each peak per unit derivative of the damage per pass (``gain``)."""
+    ratio = combined_stress_ratio(peak, thermal, modulus_of_rupture)
+    per_repetition, slope = damage.damage_per_repetition_with_slope(ratio, law=law)
+    rate = pass_average(per_repetition, shares)
+    gain = np.einsum("b,...bsn->...sn", np.asarray(shares, float), slope)
+    gain /= n_slabs * modulus_of_rupture
+    return rate, gain
+
+
+def damage_by_year_pair(
+    *,
+    operator: PassOperator,
+    joints: np.ndarray,
+    slabs: np.ndarray,
+    fault_levels: np.ndarray,
+    forces_by_level: list,
+    faults: np.ndarray,
+    passes: np.ndarray,
+    thermal: np.ndarray,
+    shares: np.ndarray,
+    modulus_of_rupture: float,
+    law: str,
+    levels_used=None,
+):
+    """Cumulative Miner damage (mode, year, node) of the moving dynamic load, bottom-up
+    (``operator``, ``thermal``: the bottom fibre's) and top-down (their negatives), as
+    :func:`coupling.life.damage_by_year` gives each mode (the same numbers), and the
+    :class:`PairRecord` for :func:`damage_by_year_pair_vjp`. Arguments as
+    :meth:`coupling.pipeline.Pipeline.life_inputs` gives them for the bottom fibre;
+    ``levels_used``: indices of the fault levels whose forces bound the pass (default:
+    all; levels no year mixes in may be left out)."""
+    grouped = operator.groups is not None
+    thermals = (thermal, -thermal)
+    used = range(len(forces_by_level)) if levels_used is None else levels_used
+    bounds = force_bounds([forces_by_level[i] for i in used], operator, joints, slabs)
+    candidates = PeakCandidates.build(operator, *bounds)
+    n_nodes = operator.influence.shape[2]
+    rate_shape = (len(operator.groups), n_nodes) if grouped else (n_nodes,)
+    rates = np.empty((len(MODES), faults.size, *rate_shape))
+    at_fault: dict[float, PairState] = {}
+    for y, f in enumerate(np.asarray(faults, float)):
+        f = float(f)
+        if f not in at_fault:
+            progress.note(f"year {y + 1} of {faults.size}")
+            weights = level_weights(fault_levels, f)[0]
+            forces = mix_forces(forces_by_level, weights)
+            high, low, i_high, i_low = extremes_with_index(
+                candidates, operator, forces, joints, slabs
+            )
+            parts = [
+                _rate_and_gain(
+                    p if grouped else p[0], t, shares, modulus_of_rupture, law, len(slabs)
+                )
+                for p, t in zip((high, low), thermals, strict=True)
+            ]
+            gain = tuple(g if grouped else g[None] for _, g in parts)
+            at_fault[f] = PairState(
+                weights, forces, (i_high, i_low), tuple(r for r, _ in parts), gain
+            )
+        for m in range(len(MODES)):
+            rates[m, y] = at_fault[f].rate[m]
+    cumulative = np.stack([damage.miner_sum(passes, r) for r in rates])  # (mode, year, [g,] n)
+    total = cumulative.sum(axis=2) if grouped else cumulative
+    inputs = dict(
+        operator=operator,
+        joints=joints,
+        slabs=slabs,
+        fault_levels=fault_levels,
+        forces_by_level=forces_by_level,
+        faults=faults,
+        passes=passes,
+    )
+    return total, PairRecord(inputs, at_fault)
+
+
+def _interval(grid: np.ndarray, s: np.ndarray):
+    """Interval index and weight of linear interpolation on ``grid`` at ``s`` (the
+    interval ``np.interp`` uses; clamped)."""
+    i = np.clip(np.searchsorted(grid, s, side="right") - 1, 0, grid.size - 2)
+    w = np.clip((s - grid[i]) / (grid[i + 1] - grid[i]), 0.0, 1.0)
+    return i, w
+
+
+def _pass_vjp(record: PairRecord, state: PairState, rate_bar: np.ndarray):
+    """Cotangents of one state's mixed forces (n_out, n_axles, n_distance) and of the
+    axle offsets (n_out, n_axles), and the derivative in each mode's thermal stress
+    summed over the bins (n_out, mode, node), from ``rate_bar`` (n_out, mode, node):
+    the derivative with respect to the damage per pass (the same for every group)."""
+    x = record.inputs
+    operator, forces = x["operator"], state.forces
+    joints = np.asarray(x["joints"], float)[np.asarray(x["slabs"])]
+    n_out = rate_bar.shape[0]
+    n_ax, n_d = forces.force.shape
+    groups = operator.groups or ((0, n_ax),)
+    nodes = np.arange(operator.influence.shape[2])
+    offsets_bar = np.zeros((n_out, n_ax))
+    thermal_bar = np.zeros((n_out, len(MODES), nodes.size))
+    where, amount = [], []
+    for m, sign in enumerate((1.0, -1.0)):
+        if not np.any(rate_bar[:, m]):
+            continue
+        gain = state.gain[m]
+        thermal_bar[:, m] = rate_bar[:, m] * gain.sum(axis=(0, 1))
+        for g, (lo, hi) in enumerate(groups):
+            index = state.index[m][g]  # (n_slabs, n_nodes)
+            peak_bar = (rate_bar[:, m, None, :] * gain[g]).reshape(n_out, -1)
+            s = (joints[:, None] + operator.u[index]).ravel()
+            i, w = _interval(forces.distance, s)
+            f = forces.at_steer(s)
+            for j in range(lo, hi):
+                values = sign * operator.influence[j][index, nodes].ravel() * peak_bar
+                slope = sign * operator.slope[j][index, nodes].ravel()
+                offsets_bar[:, j] -= peak_bar @ (f[j] * slope)
+                base = (np.arange(n_out)[:, None] * n_ax + j) * n_d
+                where += [(base + i).ravel(), (base + i + 1).ravel()]
+                amount += [((1.0 - w) * values).ravel(), (w * values).ravel()]
+    if where:
+        force_bar = np.bincount(
+            np.concatenate(where), np.concatenate(amount), minlength=n_out * n_ax * n_d
+        ).reshape(n_out, n_ax, n_d)
+    else:
+        force_bar = np.zeros((n_out, n_ax, n_d))
+    return force_bar, offsets_bar, thermal_bar
+
+
+def damage_by_year_pair_vjp(record: PairRecord, damage_bar: np.ndarray):
+    """Vector-Jacobian product of :func:`damage_by_year_pair` for ``n_out`` seeds at once.
+
+    ``damage_bar``: (n_out, mode, year, node), the derivatives of each output with respect
+    to the cumulative damage. Returns ``(level_bars, offsets_bar, faults_bar,
+    thermal_bar)``: per fault level the derivatives with respect to its forces (n_out,
+    n_axles, n_distance), with respect to the axle offsets (n_out, n_axles, per m), each
+    year's fault height (n_out, year, per m) and each mode's thermal stress summed over
+    the gradient bins (n_out, mode, node, per Pa; the top-down mode's thermal stress is
+    minus the bottom fibre's). As :func:`coupling.life.damage_by_year_vjp` per output and
+    mode, with the fault states differentiated as
+    :func:`coupling.life.fault_states_vjp` does.
+    """
+    x = record.inputs
+    levels, by_level = x["fault_levels"], x["forces_by_level"]
+    faults = np.asarray(x["faults"], float)
+    damage_bar = np.asarray(damage_bar, float)
+    n_out = damage_bar.shape[0]
+    # (year, out, mode, node): the derivative with respect to each year's damage per pass
+    rates_bar = damage.miner_sum_vjp(x["passes"], np.moveaxis(damage_bar, 2, 0))
+    n_ax = by_level[0].force.shape[0]
+    level_bars = [np.zeros((n_out, *f.force.shape)) for f in by_level]
+    offsets_bar = np.zeros((n_out, n_ax))
+    faults_bar = np.zeros((n_out, faults.size))
+    thermal_bar = np.zeros((n_out, len(MODES), damage_bar.shape[-1]))
+    level_forces = np.stack([f.force for f in by_level])
+
+    def backward(state, rate_bar, fault: float):
+        force_bar, off, therm = _pass_vjp(record, state, rate_bar)
+        for total, w in zip(level_bars, state.weights, strict=True):
+            if w:
+                total += w * force_bar
+        offsets_bar[:] += off
+        thermal_bar[:] += therm
+        weights_bar = np.einsum("lad,oad->ol", level_forces, force_bar)
+        return weights_bar @ level_weights(levels, fault)[1]
+
+    for f, state in record.at_fault.items():
+        years = np.flatnonzero(faults == f)
+        if np.any(level_weights(levels, f)[1]):
+            for y in years:  # each year's fault has its own derivative
+                faults_bar[:, y] = backward(state, rates_bar[y], f)
+        else:  # the weights do not move with the fault: one product for these years
+            backward(state, rates_bar[years].sum(axis=0), f)
+    return level_bars, offsets_bar, faults_bar, thermal_bar
