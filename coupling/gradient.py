@@ -261,6 +261,19 @@ def _add_adjoints(a: dict, b: dict) -> dict:
     }
 
 
+def levels_needed(pipe, outputs=OUTPUTS) -> list[int]:
+    """Indices of the fault levels whose forces ``outputs`` depend on: those the fault of
+    some year mixes in, or the scenario's fault height for the aggregate load, with a
+    nonzero weight or a nonzero derivative of the weight in the fault (the level below a
+    fault that sits on a level). The gradient simulates only these; zero forces stand for
+    the others (they enter with zero weight and zero derivative)."""
+    faults = {float(f) for f in pipe.faults}
+    if "peak_aggregate_load" in outputs:
+        faults.add(float(pipe.case.fault_height))
+    parts = [np.abs(a) for f in faults for a in level_weights(pipe.levels, f)]
+    return [i for i in range(len(pipe.levels)) if any(a[i] for a in parts)]
+
+
 def differentiable_parameters(kind: str) -> list[str]:
     """Names :func:`scenario_gradient` differentiates with respect to for truck ``kind``:
     the truck's parameters (its table, ``vehicles.parameters.table``), ``speed``, the
@@ -347,13 +360,14 @@ def scenario_gradient(
     clock.start()
     say(f"forces at {len(pipe.levels)} fault level(s)")
     P = [pipe.parameter_values(f, overrides) for f in pipe.levels]
-    raw = [sim.function(p) for p in P]
-    shape = raw[0].shape
+    needed = levels_needed(pipe, outputs)
+    raw = [sim.function(p) if i in needed else None for i, p in enumerate(P)]
+    shape = next(F for F in raw if F is not None).shape
     geometry = sim.axle_geometry(P[0])
     forces = [
         AxleForces(
             sim.distance,
-            np.asarray(F).reshape(shape),
+            np.zeros(shape) if F is None else np.asarray(F).reshape(shape),
             geometry.offsets,
             geometry.static_loads,
             list(pipe.vehicle.axle_names),
