@@ -5,9 +5,10 @@ its trucks' damage (:mod:`coupling.fleet`); the cracking measures of that sum
 (:mod:`coupling.measures`) are differentiated once, their cotangent is handed to every
 simulated load of the chosen entry (times its spectrum weight), each of which runs the
 chain :func:`coupling.gradient.scenario_gradient` runs for one truck: the life stages'
-vector-Jacobian products (:func:`coupling.life.damage_by_year_vjp`), then IDAS's
-adjoint, one sweep per fault level, and the axle-geometry Jacobian. Under the component
-stress criterion (``analysis.stress_criterion = "component"``).
+vector-Jacobian products (both modes from one pass, all outputs at once:
+:mod:`coupling.mode_pair_adjoint`), then IDAS's adjoint, one sweep per fault level, and
+the axle-geometry Jacobian. Under the component stress criterion
+(``analysis.stress_criterion = "component"``).
 """
 
 from __future__ import annotations
@@ -15,10 +16,10 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from coupling import life
 from coupling.gradient import GradientResult
 from coupling.measures import OUTPUTS as MEASURES
 from coupling.measures import cracking_measures, cracking_measures_vjp
+from coupling.mode_pair_adjoint import damage_by_year_pair, damage_by_year_pair_vjp
 from coupling.one_pass import AxleForces
 from coupling.pipeline import MODES
 from dynapave.errors import ScenarioError
@@ -47,31 +48,27 @@ def variant_forces(pipe, parameters: dict | None = None):
 
 def fleet_measures(fleet, forces: list, outputs=MEASURES):
     """Final-year measures of the fleet's dynamic damage and what their adjoints need:
-    ``(values, final, runs)`` with ``final`` (mode, node) and ``runs[v][mode]`` the
-    :func:`coupling.life.damage_by_year` result of variant ``v``."""
+    ``(values, final, runs)`` with ``final`` (mode, node) and ``runs[v]`` the
+    :func:`coupling.mode_pair_adjoint.damage_by_year_pair` result of variant ``v`` (both
+    modes from one pass)."""
     runs, final = [], 0.0
     for v, f in zip(fleet.variants, forces, strict=True):
-        mine = {m: life.damage_by_year(**v.pipeline.life_inputs(f, m)) for m in MODES}
-        runs.append(mine)
-        final = final + fleet.weight(v) * np.stack([mine[m][0][-1] for m in MODES])
+        both = damage_by_year_pair(**v.pipeline.life_inputs(f, MODES[0]))
+        runs.append(both)
+        final = final + fleet.weight(v) * both[0][:, -1]
     first = fleet.variants[0].pipeline
     measures = cracking_measures(final, first.areas, first.fractions, fleet.case.cracking_laws)
     return {o: float(measures[o]) for o in outputs}, final, runs
 
 
-def variant_bars(runs: dict, seed: np.ndarray):
-    """The cotangents of a variant's forces at each fault level and of its axle offsets
-    from ``seed`` (mode, node), the derivative with respect to its final-year damage."""
-    level_bars, offsets_bar = None, 0.0
-    for k, mode in enumerate(MODES):
-        cumulative, record = runs[mode]
-        bar = np.zeros_like(cumulative)
-        bar[-1] = seed[k]
-        bars, off, _ = life.damage_by_year_vjp(record, bar)
-        level_bars = (
-            bars if level_bars is None else [a + b for a, b in zip(level_bars, bars, strict=True)]
-        )
-        offsets_bar = offsets_bar + off
+def variant_bars(run, seeds: np.ndarray):
+    """The cotangents of a variant's forces at each fault level (n_out, n_axles,
+    n_distance) and of its axle offsets (n_out, n_axles) from ``seeds`` (n_out, mode,
+    node), the derivatives of the outputs with respect to its final-year damage."""
+    cumulative, record = run
+    bar = np.zeros((seeds.shape[0], *cumulative.shape))
+    bar[:, :, -1] = seeds
+    level_bars, offsets_bar, _, _ = damage_by_year_pair_vjp(record, bar)
     return level_bars, offsets_bar
 
 
@@ -91,6 +88,7 @@ def fleet_gradient(
         )
     if not 0 <= entry < len(fleet.entries):
         raise ScenarioError(f"entry = {entry}: the fleet has {len(fleet.entries)} entries")
+    outputs = tuple(outputs)
     for o in outputs:
         if o not in MEASURES:
             raise ValueError(f"output {o!r} unknown; valid: {', '.join(MEASURES)}")
@@ -108,19 +106,22 @@ def fleet_gradient(
     gradient = {o: dict.fromkeys(wrt, 0.0) for o in outputs}
     params = {}
     seeds = {o: cracking_measures_vjp(final, first.areas, laws, o)[0] for o in outputs}
-    for i in mine if wrt else ():  # values alone need no adjoint
+    for i in mine if wrt and outputs else ():  # values alone need no adjoint
         v = fleet.variants[i]
         sim, (P, raw, _) = v.pipeline.simulator, solved[i]
-        bars = {o: variant_bars(runs[i], fleet.weight(v) * seeds[o]) for o in outputs}
-        g = {o: bars[o][1] @ sim.axle_geometry_jacobian(P[0]).offsets for o in outputs}
+        level_bars, offsets_bar = variant_bars(
+            runs[i], fleet.weight(v) * np.stack([seeds[o] for o in outputs])
+        )
+        jacobian = sim.axle_geometry_jacobian(P[0]).offsets
+        g = {o: offsets_bar[k] @ jacobian for k, o in enumerate(outputs)}
         for lv, p in enumerate(P):  # one adjoint sweep per fault level, all outputs at once
-            active = [o for o in outputs if np.any(bars[o][0][lv])]
+            active = [k for k in range(len(outputs)) if np.any(level_bars[lv][k])]
             if not active:
                 continue
-            cot = ca.horzcat(*[ca.DM(bars[o][0][lv]) for o in active])
+            cot = ca.horzcat(*[ca.DM(level_bars[lv][k]) for k in active])
             out = ca.horzsplit(sim.reverse(len(active))(p, raw[lv], cot))
-            for o, d in zip(active, out, strict=True):
-                g[o] = g[o] + np.asarray(d).ravel()
+            for k, d in zip(active, out, strict=True):
+                g[outputs[k]] = g[outputs[k]] + np.asarray(d).ravel()
         for o in outputs:
             for w in wrt:
                 gradient[o][w] += float(g[o][sim.index(w)])
