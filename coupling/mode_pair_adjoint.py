@@ -197,17 +197,28 @@ def _pass_vjp(record: PairRecord, state: PairState, rate_bar: np.ndarray):
     """Cotangents of one state's mixed forces (n_out, n_axles, n_distance) and of the
     axle offsets (n_out, n_axles), and the derivative in each mode's thermal stress
     summed over the bins (n_out, mode, node), from ``rate_bar`` (n_out, mode, node):
-    the derivative with respect to the damage per pass (the same for every group)."""
+    the derivative with respect to the damage per pass (the same for every group).
+
+    As :meth:`coupling.one_pass.PassOperator.pass_maximum_vjp` of each mode's operator
+    (the top fibre's is the negated one): the interpolation intervals, the forces and
+    the influence and its slope at the maximising positions are gathered once for all
+    outputs, from the slabs' steer positions ``joint + u``."""
     x = record.inputs
     operator, forces = x["operator"], state.forces
     joints = np.asarray(x["joints"], float)[np.asarray(x["slabs"])]
     n_out = rate_bar.shape[0]
     n_ax, n_d = forces.force.shape
+    n_u, n_nodes = operator.influence.shape[1:]
     groups = operator.groups or ((0, n_ax),)
-    nodes = np.arange(operator.influence.shape[2])
+    steer = joints[:, None] + operator.u[None, :]  # (slab, u): the pass's steer positions
+    i_su, w_su = (a.ravel() for a in _interval(forces.distance, steer.ravel()))
+    f_su = forces.at_steer(steer.ravel())  # (axle, slab * u)
+    slab_start = (np.arange(joints.size) * n_u)[:, None]
     offsets_bar = np.zeros((n_out, n_ax))
-    thermal_bar = np.zeros((n_out, len(MODES), nodes.size))
-    where, amount = [], []
+    thermal_bar = np.zeros((n_out, len(MODES), n_nodes))
+    where = [[] for _ in range(n_ax)]
+    amount = [[] for _ in range(n_ax)]  # per axle: (slab * node) values per unit rate_bar
+    rows = [[] for _ in range(n_ax)]  # per axle: (mode, rate_bar's node) of each value
     for m, sign in enumerate((1.0, -1.0)):
         if not np.any(rate_bar[:, m]):
             continue
@@ -215,23 +226,27 @@ def _pass_vjp(record: PairRecord, state: PairState, rate_bar: np.ndarray):
         thermal_bar[:, m] = rate_bar[:, m] * gain.sum(axis=(0, 1))
         for g, (lo, hi) in enumerate(groups):
             index = state.index[m][g]  # (n_slabs, n_nodes)
-            peak_bar = (rate_bar[:, m, None, :] * gain[g]).reshape(n_out, -1)
-            s = (joints[:, None] + operator.u[index]).ravel()
-            i, w = _interval(forces.distance, s)
-            f = forces.at_steer(s)
+            at_su = (slab_start + index).ravel()  # into (slab, u)
+            at_un = (index * n_nodes + np.arange(n_nodes)).ravel()  # into (u, node)
+            i, w = i_su[at_su], w_su[at_su]
+            weight = sign * gain[g].ravel()
             for j in range(lo, hi):
-                values = sign * operator.influence[j][index, nodes].ravel() * peak_bar
-                slope = sign * operator.slope[j][index, nodes].ravel()
-                offsets_bar[:, j] -= peak_bar @ (f[j] * slope)
-                base = (np.arange(n_out)[:, None] * n_ax + j) * n_d
-                where += [(base + i).ravel(), (base + i + 1).ravel()]
-                amount += [((1.0 - w) * values).ravel(), (w * values).ravel()]
-    if where:
-        force_bar = np.bincount(
-            np.concatenate(where), np.concatenate(amount), minlength=n_out * n_ax * n_d
-        ).reshape(n_out, n_ax, n_d)
-    else:
-        force_bar = np.zeros((n_out, n_ax, n_d))
+                a = operator.influence[j].ravel().take(at_un) * weight
+                b = operator.slope[j].ravel().take(at_un) * weight * f_su[j].take(at_su)
+                offsets_bar[:, j] -= rate_bar[:, m] @ b.reshape(-1, n_nodes).sum(axis=0)
+                where[j] += [i, i + 1]
+                amount[j] += [(1.0 - w) * a, w * a]
+                rows[j].append(m)
+    force_bar = np.zeros((n_out, n_ax, n_d))
+    for j in range(n_ax):
+        if not where[j]:
+            continue
+        cells = np.concatenate(where[j])
+        for o in range(n_out):
+            scale = np.concatenate(
+                [np.tile(rate_bar[o, m], joints.size) for m in rows[j] for _ in (0, 1)]
+            )
+            force_bar[o, j] = np.bincount(cells, np.concatenate(amount[j]) * scale, minlength=n_d)
     return force_bar, offsets_bar, thermal_bar
 
 
