@@ -61,18 +61,19 @@ class PairRecord:
     at_fault: dict
 
 
-def _first_extreme(positions, fg: np.ndarray, reduce):
+def _first_extreme(positions, fg: np.ndarray, reduce, runs: dict):
     """Each node's extreme (``reduce``: ``np.maximum`` or ``np.minimum``) of the response
     at its kept positions (:class:`coupling.peak_candidates.NodePositions`) and the first
-    position (index into ``u``) where it is reached."""
+    position (index into ``u``) where it is reached; ``runs`` keeps each node's run
+    lengths and the positions' order between calls."""
     r = positions.response(fg)
+    if id(positions) not in runs:
+        counts = np.diff(np.append(positions.start, r.size))
+        runs[id(positions)] = (positions, counts, np.arange(r.size))
+    _, counts, order = runs[id(positions)]
     extreme = reduce.reduceat(r, positions.start)
-    counts = np.diff(np.append(positions.start, r.size))
-    order = np.arange(r.size)
-    first = np.minimum.reduceat(
-        np.where(r == np.repeat(extreme, counts), order, r.size), positions.start
-    )
-    return extreme, positions.position[first]
+    hit = np.where(r == np.repeat(extreme, counts), order, r.size)
+    return extreme, positions.position[np.minimum.reduceat(hit, positions.start)]
 
 
 def _full_extremes(operator: PassOperator, f: np.ndarray, axles: slice):
@@ -81,13 +82,16 @@ def _full_extremes(operator: PassOperator, f: np.ndarray, axles: slice):
     return R.max(axis=0), R.argmax(axis=0), R.min(axis=0), R.argmin(axis=0)
 
 
-def extremes_with_index(candidates: PeakCandidates, operator: PassOperator, forces, joints, slabs):
+def extremes_with_index(
+    candidates: PeakCandidates, operator: PassOperator, forces, joints, slabs, runs=None
+):
     """``(bottom, top, bottom_index, top_index)``, each (n_groups, n_slabs, n_nodes) with a
     group axis also without groups: the pass maximum of the response and of its negative
     (as :meth:`coupling.peak_candidates.PeakCandidates.extremes`) and the first steer
     positions reaching them (as :meth:`coupling.one_pass.PassOperator.pass_maximum` of
     ``operator`` and of ``operator.negated()`` with ``return_index``). A slab whose
     forces leave the candidates' bounds is searched over every position."""
+    runs = {} if runs is None else runs  # run lengths per node, kept between calls
     shape = (len(candidates.groups), len(slabs), candidates.groups[0].upper.start.size)
     high, low = np.empty(shape), np.empty(shape)
     i_high, i_low = np.empty(shape, int), np.empty(shape, int)
@@ -97,8 +101,8 @@ def extremes_with_index(candidates: PeakCandidates, operator: PassOperator, forc
         for g, group in enumerate(candidates.groups):
             if covered:
                 fg = f[group.axles]
-                high[g, s], i_high[g, s] = _first_extreme(group.upper, fg, np.maximum)
-                low[g, s], i_low[g, s] = _first_extreme(group.lower, fg, np.minimum)
+                high[g, s], i_high[g, s] = _first_extreme(group.upper, fg, np.maximum, runs)
+                low[g, s], i_low[g, s] = _first_extreme(group.lower, fg, np.minimum, runs)
             else:
                 high[g, s], i_high[g, s], low[g, s], i_low[g, s] = _full_extremes(
                     operator, f, group.axles
@@ -150,6 +154,7 @@ def damage_by_year_pair(
     rate_shape = (len(operator.groups), n_nodes) if grouped else (n_nodes,)
     rates = np.empty((len(MODES), faults.size, *rate_shape))
     at_fault: dict[float, PairState] = {}
+    runs: dict = {}
     for y, f in enumerate(np.asarray(faults, float)):
         f = float(f)
         if f not in at_fault:
@@ -157,7 +162,7 @@ def damage_by_year_pair(
             weights = level_weights(fault_levels, f)[0]
             forces = mix_forces(forces_by_level, weights)
             high, low, i_high, i_low = extremes_with_index(
-                candidates, operator, forces, joints, slabs
+                candidates, operator, forces, joints, slabs, runs
             )
             parts = [
                 _rate_and_gain(
