@@ -2,7 +2,7 @@
 
     python benchmarks/bench_gradient.py [--quick] [--no-jit]
 
-Target: gradient / forward <= 4. Both run the same compiled truck model at
+Target: gradient / forward <= 2.5. Both run the same compiled truck model at
 the same IDAS tolerance (rtol 1e-8) on one pipeline:
 
 - forward: the truck forces at every fault level and the outputs' values
@@ -18,24 +18,60 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
-Where a gradient's time goes (base case, 3 outputs, CPU s, compiled, loaded machine):
-the forces 0.7, the post-processing 9.4-10.8 (of which about 5 re-run the pass and
-the life of both cracking modes forward, keeping the maximising positions, and the
-rest are the stage-wise vector-Jacobian products, one set per slab output and
-mode: about 40 % the fatigue law's slope, recomputed per output, and 45 % the pass
-maximum's product), the IDAS adjoint 4.5-5.4 (one backward sweep per fault level
-with a nonzero weight: 2 of the 4 levels).
+Where a gradient's time goes now (base case, CPU s, compiled, load average 3-8; the
+forward 1.2-1.4 s): one output (slab damage) 4.5 s = forces 0.4 (the 2 fault levels
+the outputs use) + post-processing 1.1 (the two-mode pass with maximising positions
+and the fatigue slope 1.05, the products 0.25) + IDAS adjoint 3.05 (2 sweeps); three
+outputs 6.5 s = forces 0.75 (3 levels: the aggregate load at the scenario's 0.5 in
+fault, which sits on a level, also needs the level below for its fault derivative) +
+post-processing 1.6 + IDAS 4.1. The IDAS sweeps are now two thirds of it and set the
+floor: one sweep with one seed costs 1.6-1.8 s CPU against 0.21 s for the forward run
+of that level, of which 0.47 s is CasADi's forward re-integration with taping (a seed
+at the first station only), 0.78 s the backward integration to the start with the 33
+parameter quadratures under error control (a seed at the last station only), and
+0.38 s the restarts of the backward problem at each of the 1654 stations where the
+seed is nonzero (IDAReInitB, order 1 again). Two sweeps alone are 2.4-2.6 forward
+evaluations, so the target 2.5 is not reached at this tolerance.
 
-Tried and kept: the adjoint seeds of all outputs stacked into one sweep per level
-(``Simulator.reverse(n)``): on 8 slabs one sweep with 3 seeds took 0.67 s CPU
-against 0.89 s for three sweeps with one seed (gradients equal to 9e-7 relative,
-the backward integration's tolerance); levels whose forces no output uses are skipped;
-one checkpoint interval for the whole run (no forward re-integration inside the
-sweep). Not done: output stations only where the pass maximum needs them (the stations
-are the integrator's grid, fixed when it is built; a grid per set of maximising
-positions would build and compile an integrator per gradient) and batching the
-outputs' products through the pass maximum (the post-processing products above, the
-larger cost now, would be shared between outputs).
+Tried and kept:
+
+- the gradient's pass at the candidate steer positions (:mod:`coupling.peak_candidates`),
+  both cracking modes from one pass, the maximising positions the first among the
+  candidates (the full pass's, ties broken the same way, tested);
+  :mod:`coupling.mode_pair_adjoint`. Before: every position, once per mode (5 of the
+  8-11 s of post-processing);
+- the fatigue law's slope computed once per pass with the damage
+  (``damage_per_repetition_with_slope``, one power for both), not once per output and
+  mode (5.3 s of the old post-processing);
+- all outputs' seeds through the pass maximum at once: intervals, forces, influence and
+  its slope at the maximising positions gathered once per fault state; the pass
+  maximum's products 3.9 s (two slab outputs, both modes) -> 0.25 s;
+- only the fault levels the outputs depend on simulated (weight or weight derivative
+  nonzero): 2 of 4 for the slab outputs, 3 with the aggregate load;
+- from before: the adjoint seeds of all outputs stacked into one sweep per level
+  (``Simulator.reverse(n)``; 0.67 s against 0.89 s for three one-seed sweeps on 8
+  slabs), levels without seeds skipped, one checkpoint interval for the whole run.
+
+Post-processing 8.1 s -> 1.1 s (one output) and 1.6 s (three), the same values to the
+bit and adjoints equal to 1e-14 relative to the per-output chain.
+
+Tried and dropped (one sweep, one seed, CPU s, against 1.6-1.8 s):
+
+- forward sensitivities instead of the adjoint (10 directions, no restarts at the
+  stations): 4.5 s per level, and 23 s to build;
+- no error control on the backward quadratures (``quad_err_con`` off): 1.52 s, but
+  single derivatives moved by up to 1 %;
+- other linear solvers (``csparse`` 2.06 s, ``lapacklu`` 2.08 s), polynomial instead of
+  Hermite interpolation of the forward states (equal within the noise);
+- a looser tolerance for the adjoint sweep only (rtol 1e-6: 0.90 s, derivatives moved by
+  3e-4 relative): a change of accuracy, not of speed; not done;
+- compile flags for the adjoint (``-O1``): no difference measurable at load 6.
+
+First gradient on a fresh machine (empty compiled-model cache): compiling the adjoint
+takes 3.7 s of compiler CPU for one seed and 8.1 s for three (the two gradients of this
+benchmark each compile their size once), 3.9 s and 8.3 s CPU more than a warm call; at
+load average 5-6 the first calls took 1.4 s and 8.8 s more wall time than the calls
+after them in this benchmark.
 """
 
 import sys
@@ -99,7 +135,7 @@ def main():
             f"{', compiled unless in the compiled-model cache' if jit else ''}), "
             f"then {gw:.2f} s wall, "
             f"{gc:.2f} s CPU; gradient/forward = {gw / fw:.2f} wall, {gc / fc:.2f} CPU "
-            f"(target <= 4)"
+            f"(target <= 2.5)"
         )
 
 
