@@ -22,8 +22,11 @@ reverse mode (adjoint sensitivities), one backward sweep per fault level that so
 output uses, for all outputs at once, so the cost does not grow with the number of
 parameters (it grows with the number of outputs). The sweep never re-integrates the
 forward problem (one checkpoint interval, :class:`vehicles.Simulator`), is built once
-per Simulator and, with ``jit``, runs compiled C: about 3.2-3.9x one forward evaluation
-on the base case (``benchmarks/bench_gradient.py``).
+per Simulator and, with ``jit``, runs compiled C. The post-processing's pass runs both
+cracking modes at the candidate steer positions, and the outputs' products through it
+are taken together (:mod:`coupling.mode_pair_adjoint`); only the fault levels the
+outputs depend on are simulated. About 4.3-4.8 forward evaluations on the base case,
+two thirds of it the IDAS sweeps (``benchmarks/bench_gradient.py``).
 
 With lateral wander (:mod:`coupling.wander`) the damage is the weighted sum over the
 points' passes, and so is its adjoint: each point's life stages are differentiated with
