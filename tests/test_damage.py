@@ -12,6 +12,8 @@ from pavement.damage import (
     cracking_probability,
     cumulative_miner_damage,
     damage_per_repetition,
+    damage_per_repetition_slope,
+    damage_per_repetition_with_slope,
     fault_doweled,
     fault_undoweled,
     miner_damage,
@@ -321,3 +323,11 @@ def test_damage_slope_is_the_derivative_of_the_damage_law(law):
         upper = damage_per_repetition(np.array([0.55]), law) * np.log(10) * 12.077
         np.testing.assert_allclose(got[tie], upper[0], rtol=1e-12)
     assert np.any(got > 0) and np.all(got >= 0)
+
+
+@pytest.mark.parametrize("law", ["mepdg", "pca"])
+def test_damage_with_slope_is_the_damage_to_the_bit_and_the_slope_to_rounding(law):
+    sr = np.concatenate([[-0.2, 0.0, 0.45, 0.55], np.linspace(0.05, 1.2, 200)])
+    value, slope = damage_per_repetition_with_slope(sr, law)
+    np.testing.assert_array_equal(value, damage_per_repetition(sr, law))
+    np.testing.assert_allclose(slope, damage_per_repetition_slope(sr, law), rtol=1e-13)
