@@ -18,6 +18,10 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
+Result (three runs at load average 4-6): gradient / forward 3.2-4.7 for one output,
+4.1-4.8 for three (gradient 5.3-5.9 s and 6.1-7.0 s CPU, forward 1.27-1.66 s); before
+6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
+
 Where a gradient's time goes now (base case, CPU s, compiled, load average 3-8; the
 forward 1.2-1.4 s): one output (slab damage) 4.5 s = forces 0.4 (the 2 fault levels
 the outputs use) + post-processing 1.1 (the two-mode pass with maximising positions

@@ -25,7 +25,7 @@ forward problem (one checkpoint interval, :class:`vehicles.Simulator`), is built
 per Simulator and, with ``jit``, runs compiled C. The post-processing's pass runs both
 cracking modes at the candidate steer positions, and the outputs' products through it
 are taken together (:mod:`coupling.mode_pair_adjoint`); only the fault levels the
-outputs depend on are simulated. About 4.3-4.8 forward evaluations on the base case,
+outputs depend on are simulated. About 3.2-4.8 forward evaluations on the base case,
 two thirds of it the IDAS sweeps (``benchmarks/bench_gradient.py``).
 
 With lateral wander (:mod:`coupling.wander`) the damage is the weighted sum over the
