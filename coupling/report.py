@@ -44,13 +44,55 @@ def notebook_paths(folder: str | os.PathLike | None = None) -> list[Path]:
     return paths
 
 
+class KernelClock:
+    """Wall and CPU seconds of one notebook's kernel, read after each code cell.
+
+    ``cpu`` is the kernel process's user and system time with that of the processes it
+    waited for (the C compiler), from ``psutil`` (which ipykernel depends on); NaN where
+    it cannot be read. ``on_cell(index, n_cells, wall_s, cpu_s)``, if given, is called
+    after each code cell with the cell's wall time and the kernel's CPU so far."""
+
+    def __init__(self, on_cell=None):
+        self.on_cell = on_cell
+        self.client = None
+        self.start = time.perf_counter()
+        self.wall = 0.0
+        self.cpu = float("nan")
+        self._last = self.start
+
+    def kernel_cpu(self) -> float:
+        try:
+            import psutil
+
+            t = psutil.Process(self.client.km.provisioner.pid).cpu_times()
+            return t.user + t.system + t.children_user + t.children_system
+        except Exception:  # no psutil, no local kernel, kernel gone
+            return float("nan")
+
+    def cell_executed(self, cell, cell_index, execute_reply=None):
+        now = time.perf_counter()
+        self.wall, self.cpu = now - self.start, self.kernel_cpu()
+        if self.on_cell is not None and cell.get("cell_type") == "code":
+            n = len(self.client.nb.cells) if self.client is not None else 0
+            self.on_cell(cell_index, n, now - self._last, self.cpu)
+        self._last = now
+
+
 def execute_notebook(
-    path: str | os.PathLike, *, quick: bool = True, timeout: float = 1800, preset="practice"
+    path: str | os.PathLike,
+    *,
+    quick: bool = True,
+    timeout: float = 1800,
+    preset="practice",
+    clock: KernelClock | None = None,
+    env: dict | None = None,
 ):
     """Run ``path`` with a real Jupyter kernel (nbclient) in its own folder; return the
     executed notebook. ``quick`` sets ``DYNAPAVE_QUICK`` and ``preset`` (the scenario
     preset of every run, :mod:`coupling.scenario.presets`) ``DYNAPAVE_PRESET`` for the
-    kernel.
+    kernel, whose environment is this process's with ``env`` added (this process's own
+    is left alone, so notebooks may run in parallel threads). ``clock``: a
+    :class:`KernelClock` that times the cells.
 
     A failing cell raises nbclient's error with ``.nb``, the notebook executed up to
     and including that cell (its output holds the traceback)."""
@@ -59,27 +101,23 @@ def execute_notebook(
 
     path = Path(path)
     nb = nbformat.read(path, as_version=4)
-    old = {name: os.environ.get(name) for name in (QUICK_ENV, PRESET_ENV)}
-    os.environ[QUICK_ENV] = "1" if quick else "0"  # the kernel inherits the environment
-    os.environ[PRESET_ENV] = preset
+    clock = clock if clock is not None else KernelClock()
+    kernel_env = {**os.environ, **(env or {})}
+    kernel_env[QUICK_ENV] = "1" if quick else "0"
+    kernel_env[PRESET_ENV] = preset
+    client = NotebookClient(
+        nb,
+        timeout=timeout,
+        kernel_name="python3",
+        resources={"metadata": {"path": str(path.parent)}},
+        on_cell_executed=clock.cell_executed,
+    )
+    clock.client = client
     try:
-        client = NotebookClient(
-            nb,
-            timeout=timeout,
-            kernel_name="python3",
-            resources={"metadata": {"path": str(path.parent)}},
-        )
-        try:
-            client.execute()
-        except Exception as err:
-            err.nb = nb  # nbclient fills the notebook in place
-            raise
-    finally:
-        for name, value in old.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
+        client.execute(env=kernel_env)
+    except Exception as err:
+        err.nb = nb  # nbclient fills the notebook in place
+        raise
     return nb
 
 
@@ -137,11 +175,20 @@ def build_report(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written, failed, links = [], [], []
+    t_start = time.perf_counter()
+    cpu_total = 0.0
     for path in paths:
         t0 = time.perf_counter()
         progress(f"executing {path.name} ({'full' if full else 'quick'} mode, {preset} preset)")
+
+        def cell_done(index, n_cells, wall, cpu, name=path.stem):
+            progress(
+                f"  {name}: cell {index + 1} of {n_cells} in {wall:.0f} s (kernel CPU {cpu:.0f} s)"
+            )
+
+        clock = KernelClock(cell_done)
         try:
-            nb = execute_notebook(path, quick=not full, timeout=timeout, preset=preset)
+            nb = execute_notebook(path, quick=not full, timeout=timeout, preset=preset, clock=clock)
             status = "ok"
         except Exception as err:  # CellExecutionError carries the cell's traceback
             nb = getattr(err, "nb", None) or nbformat.read(path, as_version=4)
@@ -154,8 +201,13 @@ def build_report(
         written += [ipynb, page]
         dt = time.perf_counter() - t0
         name = html.escape(path.stem)
+        cpu_total += clock.cpu
         links.append(f"<li><a href='{page.name}'>{name}</a> ({status}, {dt:.0f} s)")
-        progress(f"  {status} in {dt:.0f} s -> {page}")
+        progress(f"  {status} in {dt:.0f} s (kernel CPU {clock.cpu:.0f} s) -> {page}")
+    progress(
+        f"report: {len(paths)} notebooks in {time.perf_counter() - t_start:.0f} s"
+        f" (kernels' CPU {cpu_total:.0f} s)"
+    )
     index = out / "index.html"
     mode = ("full-size" if full else "quick (reduced-size)") + f" mode, {preset} preset"
     index.write_text(

@@ -10,7 +10,9 @@ set, else the user cache directory of the platform (``platformdirs``:
 ``$XDG_CACHE_HOME/dynapave`` or ``~/.cache/dynapave`` on Linux). :func:`cache_info`
 and :func:`clear_cache` report its size and empty it.
 
-A file read (or written) once is also kept in memory for the rest of the process while
+Files are netCDF, read back by mapping them into memory (:mod:`pavement.rigid.cache_files`:
+a few milliseconds, and only the variables used are read from disk). A file read (or
+written) once is also kept in memory for the rest of the process while
 it is unchanged on disk (same path, modification time and size), with read-only arrays,
 so repeated runs of one pavement (sweeps, notebooks) skip the read.
 """
@@ -26,6 +28,8 @@ from pathlib import Path
 import numpy as np
 import platformdirs
 import xarray as xr
+
+from . import cache_files
 
 __all__ = [
     "MEMORY_CACHE_BYTES",
@@ -134,8 +138,11 @@ def cached(key: str, compute: Callable[[], xr.Dataset], cache_dir=None) -> xr.Da
             _MEMORY.move_to_end(stamp)
             return _MEMORY[stamp].copy(deep=False)
         try:
-            with xr.open_dataset(path, engine="h5netcdf") as ds:
-                return _remember(stamp, ds.load())
+            ds = cache_files.read(path)  # mapped: a few ms, the arrays read when used
+            if ds is None:  # no layout (an older file): xarray reads it all
+                with xr.open_dataset(path, engine="h5netcdf") as opened:
+                    ds = cache_files.strip_layout(opened.load())
+            return _remember(stamp, ds)
         except Exception:  # corrupt or partial file: recompute below
             pass
     ds = compute()
@@ -143,7 +150,7 @@ def cached(key: str, compute: Callable[[], xr.Dataset], cache_dir=None) -> xr.Da
         d.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=d, suffix=".tmp")
         os.close(fd)
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        cache_files.write(ds, tmp)
         os.replace(tmp, path)
     except OSError:
         return ds  # an unwritable cache is not an error
