@@ -15,6 +15,7 @@ import html
 import importlib.util
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 DEFAULT_OUT = "dynapave-report"
@@ -160,62 +161,105 @@ def build_report(
     notebooks: str | os.PathLike | None = None,
     timeout: float = 3600,
     progress=print,
+    jobs: int | None = None,
 ) -> list[Path]:
     """Execute every report notebook and write ``.ipynb`` and ``.html`` into ``out_dir``.
 
     ``preset``: every notebook's base case (``"practice"``, the defaults, or ``"paper"``).
+    ``jobs``: notebooks run at once, each in its own kernel (default two on two cores or
+    more, :mod:`coupling.report_run`). ``progress`` gets a line per notebook started and
+    finished and per code cell, with wall and kernel CPU seconds, and the totals.
     Returns the files written. A notebook that fails is still written (with the
     error in its output) and the failure is raised after the index is written.
     Raises ``ImportError`` before running anything when the ``report`` extra
     (nbconvert, nbclient, ipykernel) is not installed."""
     check_report_packages()
-    import nbformat
+    from coupling import report_run
 
     paths = notebook_paths(notebooks)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    written, failed, links = [], [], []
-    t_start = time.perf_counter()
-    cpu_total = 0.0
-    for path in paths:
-        t0 = time.perf_counter()
-        progress(f"executing {path.name} ({'full' if full else 'quick'} mode, {preset} preset)")
+    if jobs is not None and not (isinstance(jobs, int) and jobs >= 1):
+        from dynapave.errors import ScenarioError
 
-        def cell_done(index, n_cells, wall, cpu, name=path.stem):
-            progress(
-                f"  {name}: cell {index + 1} of {n_cells} in {wall:.0f} s (kernel CPU {cpu:.0f} s)"
-            )
+        raise ScenarioError(f"jobs = {jobs!r}: the notebooks run at once, an integer >= 1")
+    jobs = report_run.default_jobs() if jobs is None else jobs
+    mode = "full" if full else "quick"
 
-        clock = KernelClock(cell_done)
+    def run_one(path: Path) -> NotebookRun:
+        return _run_notebook(path, out, quick=not full, timeout=timeout, preset=preset,
+                             progress=progress, mode=mode)  # fmt: skip
+
+    def prepare():
         try:
-            nb = execute_notebook(path, quick=not full, timeout=timeout, preset=preset, clock=clock)
-            status = "ok"
-        except Exception as err:  # CellExecutionError carries the cell's traceback
-            nb = getattr(err, "nb", None) or nbformat.read(path, as_version=4)
-            failed.append(f"{path.name}: {str(err).strip().splitlines()[-1] if str(err) else err}")
-            status = "FAILED"
-        ipynb = out / path.name
-        nbformat.write(nb, ipynb)
-        page = out / (path.stem + ".html")
-        page.write_text(notebook_to_html(nb, path.stem), encoding="utf-8")
-        written += [ipynb, page]
-        dt = time.perf_counter() - t0
-        name = html.escape(path.stem)
-        cpu_total += clock.cpu
-        links.append(f"<li><a href='{page.name}'>{name}</a> ({status}, {dt:.0f} s)")
-        progress(f"  {status} in {dt:.0f} s (kernel CPU {clock.cpu:.0f} s) -> {page}")
+            report_run.prepare_slab_models(preset, progress)
+        except Exception as err:  # the notebooks then compute what they need themselves
+            progress(f"slab models not prepared ({type(err).__name__}: {err})")
+
+    t_start = time.perf_counter()
+    progress(f"{len(paths)} notebooks, {jobs} at a time ({mode} mode, {preset} preset)")
+    runs = report_run.run_notebooks(paths, run_one, jobs=jobs, prepare=prepare)
+    cpu_total = sum(r.cpu for r in runs)
     progress(
         f"report: {len(paths)} notebooks in {time.perf_counter() - t_start:.0f} s"
         f" (kernels' CPU {cpu_total:.0f} s)"
     )
+    links = [
+        f"<li><a href='{r.page.name}'>{html.escape(r.path.stem)}</a> ({r.status}, {r.wall:.0f} s)"
+        for r in runs
+    ]
     index = out / "index.html"
-    mode = ("full-size" if full else "quick (reduced-size)") + f" mode, {preset} preset"
+    title = ("full-size" if full else "quick (reduced-size)") + f" mode, {preset} preset"
     index.write_text(
         f"<!doctype html><meta charset='utf-8'><title>dynapave report</title>"
-        f"<style>{_CSS}</style><h1>dynapave report, {mode}</h1><ul>{''.join(links)}</ul>",
+        f"<style>{_CSS}</style><h1>dynapave report, {title}</h1><ul>{''.join(links)}</ul>",
         encoding="utf-8",
     )
-    written.append(index)
+    written = [f for r in runs for f in (r.ipynb, r.page)] + [index]
+    failed = [r.failure for r in runs if r.failure]
     if failed:
         raise RuntimeError("notebooks failed: " + "; ".join(failed))
     return written
+
+
+@dataclass
+class NotebookRun:
+    """One executed notebook: its files, status, wall and kernel CPU seconds."""
+
+    path: Path
+    ipynb: Path
+    page: Path
+    status: str
+    wall: float
+    cpu: float
+    failure: str = ""
+
+
+def _run_notebook(path: Path, out: Path, *, quick, timeout, preset, progress, mode):
+    """Execute ``path`` and write its ``.ipynb`` and ``.html`` into ``out``."""
+    import nbformat
+
+    t0 = time.perf_counter()
+    progress(f"executing {path.name} ({mode} mode, {preset} preset)")
+
+    def cell_done(index, n_cells, wall, cpu):
+        progress(
+            f"  {path.stem}: cell {index + 1} of {n_cells} in {wall:.0f} s (kernel CPU {cpu:.0f} s)"
+        )
+
+    clock = KernelClock(cell_done)
+    failure = ""
+    try:
+        nb = execute_notebook(path, quick=quick, timeout=timeout, preset=preset, clock=clock)
+        status = "ok"
+    except Exception as err:  # CellExecutionError carries the cell's traceback
+        nb = getattr(err, "nb", None) or nbformat.read(path, as_version=4)
+        failure = f"{path.name}: {str(err).strip().splitlines()[-1] if str(err) else err}"
+        status = "FAILED"
+    ipynb = out / path.name
+    nbformat.write(nb, ipynb)
+    page = out / (path.stem + ".html")
+    page.write_text(notebook_to_html(nb, path.stem), encoding="utf-8")
+    wall = time.perf_counter() - t0
+    progress(f"  {path.stem} {status} in {wall:.0f} s (kernel CPU {clock.cpu:.0f} s) -> {page}")
+    return NotebookRun(path, ipynb, page, status, wall, clock.cpu, failure)

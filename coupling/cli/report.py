@@ -1,6 +1,7 @@
 """``dynapave report``: execute the report notebooks and render them as HTML.
 
     dynapave report [--out DIR] [--full] [--preset practice|paper] [--notebooks DIR]
+                    [--jobs N]
 
 The notebooks and their rendering are :mod:`coupling.report`'s; this module reads
 the options and prints the files written.
@@ -26,6 +27,7 @@ def cmd_report(args) -> int:
         preset=args.preset,
         notebooks=args.notebooks,
         timeout=args.timeout,
+        jobs=args.jobs,
         progress=lambda m: print(m, file=sys.stderr, flush=True),
     )
     for f in files:
@@ -57,6 +59,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--notebooks", metavar="DIR", help="notebook folder (default: notebooks/)")
     p.add_argument(
         "--timeout", type=float, default=3600, metavar="S", help="per-cell time limit (3600 s)"
+    )
+    p.add_argument(
+        "--jobs",
+        type=int,
+        metavar="N",
+        help="notebooks run at once, each in its own kernel (default: 2 on two cores or more)",
     )
     p.set_defaults(func=cmd_report)
     return p

@@ -1,0 +1,95 @@
+"""Running the report's notebooks: two kernels at a time, the longest first, the shared
+slab models prepared once.
+
+The notebooks are independent (each runs in its own Jupyter kernel) and share only the
+disk caches: the slab results (:mod:`pavement.rigid.cache`) and the compiled truck
+models (:mod:`vehicles.compiled`, whose file lock makes a second kernel wait for a
+model being compiled instead of compiling it again). :func:`run_notebooks` runs them in
+``jobs`` threads, each driving one kernel, so on two cores two notebooks compute at
+once. They start in the order of their cost, the longest first (the notebook's metadata
+``dynapave.report_cpu_s``: kernel CPU seconds of a full-size run), which keeps the
+longest one from starting last and finishing alone.
+
+With more than one job, the slab models of the base pavement for every truck
+(:func:`prepare_slab_models`) are computed first, once, on the second thread while the
+longest notebook starts (which compiles its truck model before it reads a slab), so the
+kernels read them from disk instead of each building the same FE model.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+__all__ = ["COST_KEY", "default_jobs", "notebook_cost", "prepare_slab_models", "run_notebooks"]
+
+#: the notebook metadata holding its cost: ``metadata["dynapave"][COST_KEY]``
+COST_KEY = "report_cpu_s"
+
+
+def default_jobs() -> int:
+    """Notebooks run at once by default: two where there are two cores or more."""
+    return 2 if (os.cpu_count() or 1) >= 2 else 1
+
+
+def notebook_cost(path: str | os.PathLike) -> float:
+    """The kernel CPU seconds ``path`` took in a full-size run, from its metadata (0 when
+    not recorded)."""
+    import json
+
+    try:
+        meta = json.loads(Path(path).read_text(encoding="utf-8")).get("metadata", {})
+        return float(meta.get("dynapave", {}).get(COST_KEY, 0.0))
+    except (OSError, ValueError, TypeError, AttributeError):
+        return 0.0
+
+
+def prepare_slab_models(preset: str, say: Callable[[str], None]) -> int:
+    """Compute into the disk cache the slab influence functions and curling stresses of
+    the preset's base pavement for every truck kind (what most notebook runs read);
+    return the number of truck kinds. The results are not kept in this process."""
+    from coupling.scenario import Scenario
+    from coupling.scenario.presets import preset_overrides
+    from coupling.setup import Case
+    from pavement import rigid
+    from vehicles.kinds import KINDS
+
+    base = Scenario().with_overrides(preset_overrides(preset))
+    for kind in KINDS:
+        case = Case(base.with_overrides({"vehicle.type": kind}))
+        case.influences(case.vehicle(), case.bottom_component)
+    rigid.clear_memory_cache()  # the kernels read them from disk
+    say(f"slab models of the base pavement ready for {len(KINDS)} trucks")
+    return len(KINDS)
+
+
+def run_notebooks(
+    paths: Sequence[Path],
+    run_one: Callable[[Path], object],
+    *,
+    jobs: int = 1,
+    prepare: Callable[[], object] | None = None,
+) -> list:
+    """``run_one(path)`` for every notebook, ``jobs`` at a time, the costliest first
+    (:func:`notebook_cost`); ``prepare()`` runs once, after the first notebook started,
+    when ``jobs > 1``. Returns the results in the order of ``paths``."""
+    paths = list(paths)
+    if jobs <= 1 or len(paths) <= 1:
+        return [run_one(p) for p in paths]
+    order = sorted(range(len(paths)), key=lambda i: -notebook_cost(paths[i]))
+    results: list = [None] * len(paths)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
+        futures = {pool.submit(run_one, paths[order[0]]): order[0]}
+        if prepare is not None:
+            futures[pool.submit(prepare)] = None
+        for i in order[1:]:
+            futures[pool.submit(run_one, paths[i])] = i
+        for future in concurrent.futures.as_completed(futures):
+            i = futures[future]
+            if i is None:
+                future.result()  # a failed preparation is raised: it is a bug
+            else:
+                results[i] = future.result()
+    return results
