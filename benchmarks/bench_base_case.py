@@ -11,6 +11,17 @@ truck model); the warm run reads them from disk, as a new process would, and a t
 run reuses what the process already holds (the slab results and the truck simulator).
 Wall and CPU seconds are printed (other processes on a shared machine inflate wall
 time).
+
+Slab model from disk (the warm run's "slab model": the influence functions of the
+truck's tire sets and the curling stress read from the slab cache): 0.43 s wall, 0.16 s
+CPU when xarray opened and decoded each netCDF file and loaded all five stored
+responses (38 MB a tire set, of which a pass uses one); 0.09 s wall, 0.025 s CPU (load
+average 5.3) since the files are mapped into memory and each array taken at the offset
+HDF5 stored it at (:mod:`pavement.rigid.cache_files`; same files, same numbers to the
+bit). What is left: the cache keys (JSON of the positions and tire patches, 12 ms), the
+slab model's unit conversions (10 ms), h5py's open and offsets (14 ms for three files).
+Not done: one .npy file per response (the files would stop being netCDF, which users
+and the tests read with xarray); compressed files (slower to read, 38 MB is small).
 """
 
 import argparse

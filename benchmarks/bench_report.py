@@ -1,0 +1,77 @@
+"""``dynapave report --full`` from empty caches: total and per-notebook times.
+
+    python benchmarks/bench_report.py [--quick] [--jobs N] [--keep DIR]
+
+Runs ``python -m coupling.cli report --full`` (``--quick``: without ``--full``) in a new
+process with ``DYNAPAVE_CACHE`` set to an empty temporary folder, so every slab result
+is computed and every truck model compiled in the run (the cold start of a new
+machine). Prints each notebook's wall and kernel CPU seconds (the report's own lines),
+the total wall time, the CPU seconds of the report and its kernels (with the C
+compiler they waited for) and the load average before and after: on a shared machine
+wall time grows with the other processes' load, CPU time much less. ``--keep DIR``
+writes the report there instead of a temporary folder. Target: under 3 minutes wall
+with 2 cores.
+
+Measured (2 cores, shared with other processes; kernel CPU seconds per notebook):
+
+- before (notebooks one after another, each kernel reading the slab results through
+  xarray): full report 10.5 min wall at load average 5-6, ...
+- what was tried and dropped is listed at the end of this docstring.
+"""
+
+import argparse
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="the reduced-size report")
+    parser.add_argument("--jobs", type=int, help="notebooks at once (default: the report's)")
+    parser.add_argument("--keep", metavar="DIR", help="write the report into DIR")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = Path(tmp) / "cache"
+        cache.mkdir()
+        out = Path(args.keep) if args.keep else Path(tmp) / "report"
+        cmd = [sys.executable, "-m", "coupling.cli", "report", "--out", str(out)]
+        cmd += [] if args.quick else ["--full"]
+        cmd += [] if args.jobs is None else ["--jobs", str(args.jobs)]
+        env = {**os.environ, "DYNAPAVE_CACHE": str(cache)}
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+        print(f"load average before: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stderr=subprocess.PIPE, text=True)
+        lines = []
+        for line in proc.stderr:
+            lines.append(line)
+            if not line.startswith(("wrote ", "[IPKernelApp]")):
+                print(line, end="", flush=True)
+        code = proc.wait()
+        wall = time.perf_counter() - t0
+        usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+        print(f"load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+        per = re.findall(
+            r"^  (\S+) (ok|FAILED) in (\d+) s \(kernel CPU (\d+) s\)", "".join(lines), re.M
+        )
+        print("notebook                     wall s   kernel CPU s")
+        for name, status, w, c in per:
+            print(f"{name:28s} {w:>6s}   {c:>6s}  {status}")
+        print(
+            f"total: {wall:.0f} s wall ({wall / 60:.1f} min), CPU of the report and all it ran "
+            f"{usage.ru_utime + usage.ru_stime:.0f} s, kernels' CPU "
+            f"{sum(float(c) for *_, c in per):.0f} s; exit code {code}; target < 180 s"
+        )
+        return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())
