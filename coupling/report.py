@@ -49,34 +49,116 @@ class KernelClock:
     """Wall and CPU seconds of one notebook's kernel, read after each code cell.
 
     ``cpu`` is the kernel process's user and system time with that of the processes it
-    waited for (the C compiler), from ``psutil`` (which ipykernel depends on); NaN where
-    it cannot be read. ``on_cell(index, n_cells, wall_s, cpu_s)``, if given, is called
-    after each code cell with the cell's wall time and the kernel's CPU so far."""
+    waited for (the C compiler), from ``psutil`` (which ipykernel depends on), less
+    ``cpu0`` (what a reused kernel had spent before this notebook); NaN where it cannot
+    be read. ``on_cell(index, n_cells, wall_s, cpu_s)``, if given, is called after each
+    code cell with the cell's wall time and the notebook's kernel CPU so far."""
 
     def __init__(self, on_cell=None):
         self.on_cell = on_cell
         self.client = None
         self.start = time.perf_counter()
         self.wall = 0.0
+        self.cpu0 = 0.0
         self.cpu = float("nan")
         self._last = self.start
 
-    def kernel_cpu(self) -> float:
-        try:
-            import psutil
-
-            t = psutil.Process(self.client.km.provisioner.pid).cpu_times()
-            return t.user + t.system + t.children_user + t.children_system
-        except Exception:  # no psutil, no local kernel, kernel gone
-            return float("nan")
-
     def cell_executed(self, cell, cell_index, execute_reply=None):
         now = time.perf_counter()
-        self.wall, self.cpu = now - self.start, self.kernel_cpu()
+        km = self.client.km if self.client is not None else None
+        self.wall, self.cpu = now - self.start, kernel_cpu(km) - self.cpu0
         if self.on_cell is not None and cell.get("cell_type") == "code":
             n = len(self.client.nb.cells) if self.client is not None else 0
             self.on_cell(cell_index, n, now - self._last, self.cpu)
         self._last = now
+
+
+def kernel_cpu(km) -> float:
+    """CPU seconds the kernel of manager ``km`` and the processes it waited for have used
+    (NaN: no psutil, no local kernel, or the kernel is gone; 0 before it started)."""
+    if km is None:
+        return 0.0
+    try:
+        import psutil
+
+        t = psutil.Process(km.provisioner.pid).cpu_times()
+        return t.user + t.system + t.children_user + t.children_system
+    except Exception:
+        return float("nan")
+
+
+class Kernel:
+    """A Jupyter kernel that runs notebooks one after another (one thread drives it).
+
+    The first notebook starts it, in the notebook's folder, with this process's
+    environment and ``env``; each later notebook starts from an empty namespace
+    (IPython's ``%reset -f``) while the modules stay imported and keep what they hold:
+    the truck simulators (:mod:`coupling.simulators`) and the slab results read
+    (:mod:`pavement.rigid.cache`), which give the same numbers as new ones. A kernel
+    that died is replaced by a new one. :meth:`shutdown` ends it."""
+
+    RESET = "%reset -f\nimport gc\ngc.collect()"
+
+    def __init__(self, env: dict | None = None):
+        self.env = {**os.environ, **(env or {})}
+        self.km = None
+
+    def alive(self) -> bool:
+        return self.km is not None and bool(_call(self.km.is_alive))
+
+    def execute(self, nb, *, folder: Path, timeout: float, clock: KernelClock):
+        """Execute ``nb`` (in place) in this kernel; return it."""
+        import nbformat
+
+        if self.km is not None and not self.alive():
+            self.km = None
+        if self.km is not None:  # an empty namespace, the modules kept
+            reset = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(self.RESET)])
+            resetting = self._client(reset, folder, timeout)
+            resetting.execute(cleanup_kc=False)
+            resetting.kc.stop_channels()
+        client = self._client(nb, folder, timeout, on_cell_executed=clock.cell_executed)
+        clock.client = client
+        clock.cpu0 = kernel_cpu(self.km)
+        try:
+            client.execute(cleanup_kc=False, env=self.env)
+        finally:
+            self.km = client.km
+            if client.kc is not None:
+                client.kc.stop_channels()
+        return nb
+
+    def _client(self, nb, folder, timeout, **hooks):
+        from nbclient import NotebookClient
+
+        return NotebookClient(
+            nb,
+            km=self.km,
+            timeout=timeout,
+            kernel_name="python3",
+            resources={"metadata": {"path": str(folder)}},
+            **hooks,
+        )
+
+    def shutdown(self) -> None:
+        if self.km is None:
+            return
+        try:
+            _call(self.km.shutdown_kernel, now=False)
+        finally:
+            self.km = None
+
+
+def _call(method, *args, **kwargs):
+    """``method(*args, **kwargs)``, run to its end if it is a coroutine function (the
+    asynchronous kernel manager nbclient makes)."""
+    import inspect
+
+    if inspect.iscoroutinefunction(method):
+        from jupyter_core.utils import run_sync
+
+        return run_sync(method)(*args, **kwargs)
+    return method(*args, **kwargs)
 
 
 def execute_notebook(
@@ -86,40 +168,39 @@ def execute_notebook(
     timeout: float = 1800,
     preset="practice",
     clock: KernelClock | None = None,
-    env: dict | None = None,
+    kernel: Kernel | None = None,
 ):
     """Run ``path`` with a real Jupyter kernel (nbclient) in its own folder; return the
     executed notebook. ``quick`` sets ``DYNAPAVE_QUICK`` and ``preset`` (the scenario
     preset of every run, :mod:`coupling.scenario.presets`) ``DYNAPAVE_PRESET`` for the
-    kernel, whose environment is this process's with ``env`` added (this process's own
-    is left alone, so notebooks may run in parallel threads). ``clock``: a
-    :class:`KernelClock` that times the cells.
+    kernel (this process's environment is left alone, so notebooks may run in parallel
+    threads). ``clock``: a :class:`KernelClock` that times the cells. ``kernel``: a
+    :class:`Kernel` to run it in (started with :func:`kernel_env`), kept running
+    afterwards; default a new kernel, shut down at the end.
 
     A failing cell raises nbclient's error with ``.nb``, the notebook executed up to
     and including that cell (its output holds the traceback)."""
     import nbformat
-    from nbclient import NotebookClient
 
     path = Path(path)
     nb = nbformat.read(path, as_version=4)
     clock = clock if clock is not None else KernelClock()
-    kernel_env = {**os.environ, **(env or {})}
-    kernel_env[QUICK_ENV] = "1" if quick else "0"
-    kernel_env[PRESET_ENV] = preset
-    client = NotebookClient(
-        nb,
-        timeout=timeout,
-        kernel_name="python3",
-        resources={"metadata": {"path": str(path.parent)}},
-        on_cell_executed=clock.cell_executed,
-    )
-    clock.client = client
+    own = kernel is None
+    kernel = Kernel(kernel_env(quick, preset)) if own else kernel
     try:
-        client.execute(env=kernel_env)
+        kernel.execute(nb, folder=path.parent, timeout=timeout, clock=clock)
     except Exception as err:
         err.nb = nb  # nbclient fills the notebook in place
         raise
+    finally:
+        if own:
+            kernel.shutdown()
     return nb
+
+
+def kernel_env(quick: bool, preset: str) -> dict:
+    """The kernel's environment variables of a report run (added to this process's)."""
+    return {QUICK_ENV: "1" if quick else "0", PRESET_ENV: preset}
 
 
 # --------------------------------------------------------------------------- HTML
@@ -166,9 +247,12 @@ def build_report(
     """Execute every report notebook and write ``.ipynb`` and ``.html`` into ``out_dir``.
 
     ``preset``: every notebook's base case (``"practice"``, the defaults, or ``"paper"``).
-    ``jobs``: notebooks run at once, each in its own kernel (default two on two cores or
-    more, :mod:`coupling.report_run`). ``progress`` gets a line per notebook started and
-    finished and per code cell, with wall and kernel CPU seconds, and the totals.
+    ``jobs``: notebooks run at once (default two on two cores or more,
+    :mod:`coupling.report_run`); each of them runs its notebooks one after another in
+    one kernel (:class:`Kernel`: an empty namespace for every notebook, the imported
+    modules and the truck simulators and slab results they hold kept). ``progress``
+    gets a line per notebook started and finished and per code cell, with wall and
+    kernel CPU seconds, and the totals.
     Returns the files written. A notebook that fails is still written (with the
     error in its output) and the failure is raised after the index is written.
     Raises ``ImportError`` before running anything when the ``report`` extra
@@ -186,8 +270,8 @@ def build_report(
     jobs = report_run.default_jobs() if jobs is None else jobs
     mode = "full" if full else "quick"
 
-    def run_one(path: Path) -> NotebookRun:
-        return _run_notebook(path, out, quick=not full, timeout=timeout, preset=preset,
+    def run_one(path: Path, kernel: Kernel) -> NotebookRun:
+        return _run_notebook(path, out, kernel=kernel, timeout=timeout, preset=preset,
                              progress=progress, mode=mode)  # fmt: skip
 
     def prepare():
@@ -198,7 +282,10 @@ def build_report(
 
     t_start = time.perf_counter()
     progress(f"{len(paths)} notebooks, {jobs} at a time ({mode} mode, {preset} preset)")
-    runs = report_run.run_notebooks(paths, run_one, jobs=jobs, prepare=prepare)
+    env = kernel_env(not full, preset)
+    runs = report_run.run_notebooks(
+        paths, run_one, jobs=jobs, prepare=prepare, new_kernel=lambda: Kernel(env)
+    )
     cpu_total = sum(r.cpu for r in runs)
     progress(
         f"report: {len(paths)} notebooks in {time.perf_counter() - t_start:.0f} s"
@@ -235,7 +322,7 @@ class NotebookRun:
     failure: str = ""
 
 
-def _run_notebook(path: Path, out: Path, *, quick, timeout, preset, progress, mode):
+def _run_notebook(path: Path, out: Path, *, kernel, timeout, preset, progress, mode):
     """Execute ``path`` and write its ``.ipynb`` and ``.html`` into ``out``."""
     import nbformat
 
@@ -250,7 +337,7 @@ def _run_notebook(path: Path, out: Path, *, quick, timeout, preset, progress, mo
     clock = KernelClock(cell_done)
     failure = ""
     try:
-        nb = execute_notebook(path, quick=quick, timeout=timeout, preset=preset, clock=clock)
+        nb = execute_notebook(path, timeout=timeout, clock=clock, kernel=kernel)
         status = "ok"
     except Exception as err:  # CellExecutionError carries the cell's traceback
         nb = getattr(err, "nb", None) or nbformat.read(path, as_version=4)

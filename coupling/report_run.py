@@ -18,8 +18,9 @@ kernels read them from disk instead of each building the same FE model.
 
 from __future__ import annotations
 
-import concurrent.futures
 import os
+import queue
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -67,29 +68,57 @@ def prepare_slab_models(preset: str, say: Callable[[str], None]) -> int:
 
 def run_notebooks(
     paths: Sequence[Path],
-    run_one: Callable[[Path], object],
+    run_one: Callable[[Path, object], object],
     *,
     jobs: int = 1,
     prepare: Callable[[], object] | None = None,
+    new_kernel: Callable[[], object] = lambda: None,
 ) -> list:
-    """``run_one(path)`` for every notebook, ``jobs`` at a time, the costliest first
-    (:func:`notebook_cost`); ``prepare()`` runs once, after the first notebook started,
-    when ``jobs > 1``. Returns the results in the order of ``paths``."""
+    """``run_one(path, kernel)`` for every notebook, ``jobs`` at a time, the costliest
+    first (:func:`notebook_cost`; with one job in the given order). Each of the ``jobs``
+    threads makes one kernel with ``new_kernel()`` and runs its notebooks in it one after
+    another (``kernel.shutdown()`` at the end, when it has one); ``prepare()`` runs once,
+    after the first notebook started, when ``jobs > 1``. Returns the results in the
+    order of ``paths``."""
     paths = list(paths)
-    if jobs <= 1 or len(paths) <= 1:
-        return [run_one(p) for p in paths]
-    order = sorted(range(len(paths)), key=lambda i: -notebook_cost(paths[i]))
+    jobs = max(1, min(int(jobs), len(paths)))
+    order = list(range(len(paths)))
+    if jobs > 1:
+        order.sort(key=lambda i: -notebook_cost(paths[i]))
+    tasks: queue.Queue = queue.Queue()
+    for n, i in enumerate(order):
+        tasks.put(i)
+        if n == 0 and jobs > 1 and prepare is not None:
+            tasks.put(None)  # the preparation, on the second thread
     results: list = [None] * len(paths)
-    with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-        futures = {pool.submit(run_one, paths[order[0]]): order[0]}
-        if prepare is not None:
-            futures[pool.submit(prepare)] = None
-        for i in order[1:]:
-            futures[pool.submit(run_one, paths[i])] = i
-        for future in concurrent.futures.as_completed(futures):
-            i = futures[future]
-            if i is None:
-                future.result()  # a failed preparation is raised: it is a bug
-            else:
-                results[i] = future.result()
+    errors: list[BaseException] = []
+
+    def worker():
+        kernel = new_kernel()
+        try:
+            while not errors:
+                try:
+                    i = tasks.get_nowait()
+                except queue.Empty:
+                    return
+                if i is None:
+                    prepare()
+                else:
+                    results[i] = run_one(paths[i], kernel)
+        except BaseException as err:  # raised in the calling thread below
+            errors.append(err)
+        finally:
+            if kernel is not None and hasattr(kernel, "shutdown"):
+                try:
+                    kernel.shutdown()
+                except Exception:  # the notebooks are written; jupyter_client kills it
+                    pass
+
+    threads = [threading.Thread(target=worker, name=f"report-{k}") for k in range(jobs)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
     return results

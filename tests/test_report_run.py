@@ -31,7 +31,7 @@ def test_the_costliest_notebook_starts_first_and_results_keep_their_order(tmp_pa
     started, lock = [], threading.Lock()
     prepared = []
 
-    def run_one(path):
+    def run_one(path, kernel):
         with lock:
             started.append(path.stem)
         time.sleep(0.05)
@@ -84,3 +84,17 @@ def test_two_kernels_at_once_each_with_its_times(tmp_path, monkeypatch):
 def test_jobs_must_be_a_positive_integer(tmp_path):
     with pytest.raises(ScenarioError, match="jobs = 0"):
         report.build_report(tmp_path, jobs=0)
+
+
+def test_one_kernel_runs_the_notebooks_one_after_another_from_an_empty_namespace(tmp_path):
+    folder = tmp_path / "nb"
+    folder.mkdir()
+    _notebook(folder, "01_a", "import os\nx = 1\nprint(os.getpid())")
+    _notebook(folder, "02_b", "import os\nprint(os.getpid(), 'x' in dir())")
+    report.build_report(tmp_path / "out", notebooks=folder, progress=lambda m: None, jobs=1)
+    out = [
+        nbformat.read(tmp_path / "out" / f"{n}.ipynb", as_version=4).cells[1].outputs[0]["text"]
+        for n in ("01_a", "02_b")
+    ]
+    pid = out[0].split()[0]
+    assert out[1] == f"{pid} False\n"  # the same kernel, the first notebook's names gone
