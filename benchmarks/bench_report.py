@@ -12,11 +12,35 @@ wall time grows with the other processes' load, CPU time much less. ``--keep DIR
 writes the report there instead of a temporary folder. Target: under 3 minutes wall
 with 2 cores.
 
-Measured (2 cores, shared with other processes; kernel CPU seconds per notebook):
+Measured (2 cores shared with four other agents' work, so wall time is inflated; CPU
+seconds per notebook are the kernels', with the C compiler they ran):
 
-- before (notebooks one after another, each kernel reading the slab results through
-  xarray): full report 10.5 min wall at load average 5-6, ...
-- what was tried and dropped is listed at the end of this docstring.
+- before (one notebook after another, a new kernel each, slab files decoded by xarray;
+  timed with ``time``): 13.2 min wall, 371 s CPU in all, at load average 5-6; notebook
+  wall times 39 / 59 / 148 / 365 / 37 / 71 / 65 s for 01-07, 33 truck-model libraries
+  compiled.
+- two jobs, one kernel each running its notebooks one after another, the slab models of
+  the base pavement prepared first, notebook 4 started last (no costs recorded yet): 3.9
+  min wall at load average 3.4-4.8; kernels' CPU 320 s: 04 160 s against 160 s for the
+  six others together (01 7, 02 14, 03 48, 05 18, 06 34, 07 39).
+- the same with the costliest first (the costs above in the notebooks' metadata): 7.9
+  min wall at load average 6-7 (both jobs' kernels ran at about 40 % of a core); kernels'
+  CPU 350 s: 04 190 s against 160 s for the others (03 54, 07 36, 06 34, 05 18, 02 17,
+  01 1: the last one finds everything loaded in its kernel).
+- every number the notebooks print is the same in all three runs (their text outputs
+  compared line by line).
+
+On a quiet machine the two jobs' CPU (160-190 s each) bounds the wall time: notebook 4
+alone is most of the 3 minutes. What is left and not in the report's hands: notebook 4's
+eight gradients at ``rtol = 1e-8`` (20-25 s CPU each under load; a looser tolerance
+would change the numbers it prints), and the truck-model compiles (2.6 s CPU a model;
+a tire pressure or axle load other than the default compiles another library, because
+the road's level lead-in, ``vehicles.road.Road(pad=2 m + the largest footprint)``, and
+with it the generated code follow the footprint).
+
+Tried and dropped: compiling the models notebook 4 needs (trucks and adjoints) in the
+preparation step, on the second job: the two jobs already carry about the same CPU, so
+it only moves the wait from one to the other.
 """
 
 import argparse

@@ -114,7 +114,10 @@ def run_notebooks(
                 except Exception:  # the notebooks are written; jupyter_client kills it
                     pass
 
-    threads = [threading.Thread(target=worker, name=f"report-{k}") for k in range(jobs)]
+    # daemon threads: an interrupt ends the report (a kernel ends when its parent does)
+    threads = [
+        threading.Thread(target=worker, name=f"report-{k}", daemon=True) for k in range(jobs)
+    ]
     for t in threads:
         t.start()
     for t in threads:
