@@ -38,9 +38,10 @@ a tire pressure or axle load other than the default compiles another library, be
 the road's level lead-in, ``vehicles.road.Road(pad=2 m + the largest footprint)``, and
 with it the generated code follow the footprint).
 
-Tried and dropped: compiling the models notebook 4 needs (trucks and adjoints) in the
-preparation step, on the second job: the two jobs already carry about the same CPU, so
-it only moves the wait from one to the other.
+Not done (reasoned from the figures above, not measured): compiling the models notebook
+4 needs (trucks and adjoints, about 25 s CPU) in the preparation step on the second job:
+the two jobs already carry about the same CPU, so it would move the wait from one job to
+the other.
 """
 
 import argparse
