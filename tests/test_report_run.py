@@ -98,3 +98,18 @@ def test_one_kernel_runs_the_notebooks_one_after_another_from_an_empty_namespace
     ]
     pid = out[0].split()[0]
     assert out[1] == f"{pid} False\n"  # the same kernel, the first notebook's names gone
+
+
+def test_a_failing_or_dying_notebook_leaves_the_next_one_a_working_kernel(tmp_path):
+    folder = tmp_path / "nb"
+    folder.mkdir()
+    _notebook(folder, "01_fails", "raise ValueError('bad input here')")
+    _notebook(folder, "02_dies", "import os\nos._exit(1)")
+    _notebook(folder, "03_works", "print('fine')")
+    with pytest.raises(RuntimeError, match="01_fails.ipynb.*02_dies.ipynb") as err:
+        report.build_report(tmp_path / "out", notebooks=folder, progress=lambda m: None, jobs=1)
+    assert "03_works" not in str(err.value)
+    nb = nbformat.read(tmp_path / "out" / "03_works.ipynb", as_version=4)
+    assert nb.cells[1].outputs[0]["text"] == "fine\n"
+    index = (tmp_path / "out" / "index.html").read_text()
+    assert "01_fails</a> (FAILED" in index and "03_works</a> (ok" in index
