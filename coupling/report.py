@@ -175,8 +175,9 @@ def execute_notebook(
     preset of every run, :mod:`coupling.scenario.presets`) ``DYNAPAVE_PRESET`` for the
     kernel (this process's environment is left alone, so notebooks may run in parallel
     threads). ``clock``: a :class:`KernelClock` that times the cells. ``kernel``: a
-    :class:`Kernel` to run it in (started with :func:`kernel_env`), kept running
-    afterwards; default a new kernel, shut down at the end.
+    :class:`Kernel` to run it in, kept running afterwards (its environment, e.g.
+    :func:`kernel_env`, then sets the mode and preset; ``quick`` and ``preset`` are not
+    used); default a new kernel with ``quick`` and ``preset``, shut down at the end.
 
     A failing cell raises nbclient's error with ``.nb``, the notebook executed up to
     and including that cell (its output holds the traceback)."""
