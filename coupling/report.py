@@ -277,9 +277,9 @@ def build_report(
 
     def prepare():
         try:
-            report_run.prepare_slab_models(preset, progress)
+            report_run.prepare_models(preset, progress)
         except Exception as err:  # the notebooks then compute what they need themselves
-            progress(f"slab models not prepared ({type(err).__name__}: {err})")
+            progress(f"models not prepared ({type(err).__name__}: {err})")
 
     t_start = time.perf_counter()
     progress(f"{len(paths)} notebooks, {jobs} at a time ({mode} mode, {preset} preset)")

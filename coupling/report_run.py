@@ -10,10 +10,12 @@ once. They start in the order of their cost, the longest first (the notebook's m
 ``dynapave.report_cpu_s``: kernel CPU seconds of a full-size run), which keeps the
 longest one from starting last and finishing alone.
 
-With more than one job, the slab models of the base pavement for every truck
-(:func:`prepare_slab_models`) are computed first, once, on the second thread while the
-longest notebook starts (which compiles its truck model before it reads a slab), so the
-kernels read them from disk instead of each building the same FE model.
+With more than one job, the slab models of the base pavement for every truck and the
+trucks' compiled models over the base profile (:func:`prepare_models`) are computed
+first, once, on the second thread while the longest notebook starts (which compiles its
+own truck model before it reads a slab), so the kernels read them from disk instead of
+each building the same FE model, and the longest notebook finds its other trucks
+compiled.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-__all__ = ["COST_KEY", "default_jobs", "notebook_cost", "prepare_slab_models", "run_notebooks"]
+__all__ = ["COST_KEY", "default_jobs", "notebook_cost", "prepare_models", "run_notebooks"]
 
 #: the notebook metadata holding its cost: ``metadata["dynapave"][COST_KEY]``
 COST_KEY = "report_cpu_s"
@@ -47,10 +49,13 @@ def notebook_cost(path: str | os.PathLike) -> float:
         return 0.0
 
 
-def prepare_slab_models(preset: str, say: Callable[[str], None]) -> int:
-    """Compute into the disk cache the slab influence functions and curling stresses of
-    the preset's base pavement for every truck kind (what most notebook runs read);
-    return the number of truck kinds. The results are not kept in this process."""
+def prepare_models(preset: str, say: Callable[[str], None]) -> int:
+    """Compute into the disk caches what most notebook runs read: the slab influence
+    functions and curling stresses of the preset's base pavement for every truck kind,
+    then each truck's compiled model over the base profile (when the trucks run compiled;
+    the 2S1 last, as the first notebook compiles it at once). Return the number of truck
+    kinds. Nothing is kept in this process."""
+    from coupling import simulators
     from coupling.scenario import Scenario
     from coupling.scenario.presets import preset_overrides
     from coupling.setup import Case
@@ -58,11 +63,15 @@ def prepare_slab_models(preset: str, say: Callable[[str], None]) -> int:
     from vehicles.kinds import KINDS
 
     base = Scenario().with_overrides(preset_overrides(preset))
-    for kind in KINDS:
-        case = Case(base.with_overrides({"vehicle.type": kind}))
+    cases = [Case(base.with_overrides({"vehicle.type": kind})) for kind in KINDS]
+    for case in cases:
         case.influences(case.vehicle(), case.bottom_component)
     rigid.clear_memory_cache()  # the kernels read them from disk
     say(f"slab models of the base pavement ready for {len(KINDS)} trucks")
+    for case in sorted(cases, key=lambda c: c.scenario.vehicle.type == "single_leaf"):
+        case.simulator(case.vehicle(), case.profile())  # compiled into the model cache
+    simulators.clear()
+    say(f"truck models over the base profile ready for {len(KINDS)} trucks")
     return len(KINDS)
 
 

@@ -49,7 +49,7 @@ def test_the_costliest_notebook_starts_first_and_results_keep_their_order(tmp_pa
 
 
 def test_two_kernels_at_once_each_with_its_times(tmp_path, monkeypatch):
-    monkeypatch.setattr(report_run, "prepare_slab_models", lambda preset, say: say("prepared"))
+    monkeypatch.setattr(report_run, "prepare_models", lambda preset, say: say("prepared"))
     folder = tmp_path / "nb"
     folder.mkdir()
     code = "import os, time\ntime.sleep(1.5)\nprint('quick', os.environ['DYNAPAVE_QUICK'])"
@@ -113,3 +113,33 @@ def test_a_failing_or_dying_notebook_leaves_the_next_one_a_working_kernel(tmp_pa
     assert nb.cells[1].outputs[0]["text"] == "fine\n"
     index = (tmp_path / "out" / "index.html").read_text()
     assert "01_fails</a> (FAILED" in index and "03_works</a> (ok" in index
+
+
+def test_the_preparation_computes_each_trucks_slab_models_then_its_compiled_model(monkeypatch):
+    from coupling import setup
+    from vehicles.kinds import KINDS
+
+    calls = []
+
+    def kind(case):
+        return case.scenario.vehicle.type
+
+    monkeypatch.setattr(
+        setup.Case,
+        "influences",
+        lambda self, vehicle, component=None: calls.append(("slab", kind(self), component)),
+    )
+    monkeypatch.setattr(
+        setup.Case,
+        "simulator",
+        lambda self, vehicle, profile, **kw: calls.append(("truck", kind(self), len(kw))),
+    )
+    lines = []
+    assert report_run.prepare_models("paper", lines.append) == len(KINDS)
+    slabs = [c for c in calls if c[0] == "slab"]
+    trucks = [c[1] for c in calls if c[0] == "truck"]
+    assert calls[: len(KINDS)] == slabs  # every slab model first
+    assert sorted(c[1] for c in slabs) == sorted(KINDS)
+    assert {c[2] for c in slabs} == {"stress_bottom_xx"}  # the pass's bottom component
+    assert sorted(trucks) == sorted(KINDS) and trucks[-1] == "single_leaf"
+    assert len(lines) == 2
