@@ -27,21 +27,30 @@ seconds per notebook are the kernels', with the C compiler they ran):
   min wall at load average 6-7 (both jobs' kernels ran at about 40 % of a core); kernels'
   CPU 350 s: 04 190 s against 160 s for the others (03 54, 07 36, 06 34, 05 18, 02 17,
   01 1: the last one finds everything loaded in its kernel).
-- every number the notebooks print is the same in all three runs (their text outputs
-  compared line by line).
+- again at load average 5-6: 7.3 min wall, kernels' CPU 344 s (04 183 s, the others
+  161 s; the second job finished 15 s before the first).
+- with the trucks' compiled models over the base profile also made in the preparation
+  (in the report's process, on the second job), at load average 7.5-9.3: 8.8 min wall,
+  CPU of everything 362 s, kernels' CPU 324 s (04 184 s; the others 140 s, their
+  compiles now counted in the report's process).
+- every number the notebooks print is the same in all these runs (their text outputs
+  compared line by line with the run before the changes).
 
 On a quiet machine the two jobs' CPU (160-190 s each) bounds the wall time: notebook 4
 alone is most of the 3 minutes. What is left and not in the report's hands: notebook 4's
 eight gradients at ``rtol = 1e-8`` (20-25 s CPU each under load; a looser tolerance
-would change the numbers it prints), and the truck-model compiles (2.6 s CPU a model;
-a tire pressure or axle load other than the default compiles another library, because
+would change the numbers it prints), and the truck-model compiles (2.6 s CPU for the 2S1, 8.9 s
+for the four-leaf 3S2 and as much again for its adjoint, at load average 5; about 40 s
+of notebook 4's CPU from empty caches; a tire pressure or axle load other than the
+default compiles another library, because
 the road's level lead-in, ``vehicles.road.Road(pad=2 m + the largest footprint)``, and
 with it the generated code follow the footprint).
 
-Not done (reasoned from the figures above, not measured): compiling the models notebook
-4 needs (trucks and adjoints, about 25 s CPU) in the preparation step on the second job:
-the two jobs already carry about the same CPU, so it would move the wait from one job to
-the other.
+Not done (reasoned from the figures above, not measured): compiling notebook 4's
+adjoints (about 9 s CPU each for the 3S2s; the one of a model at ``rtol = 1e-8`` is
+the same library as at the default tolerance, checked) in the preparation: the second
+job's CPU (about 170 s with the preparation) is close to notebook 4's (184 s), so moving
+18 s would make the second job the longer one; moving one adjoint would gain about 5 s.
 """
 
 import argparse
