@@ -33,6 +33,8 @@ seconds per notebook are the kernels', with the C compiler they ran):
   (in the report's process, on the second job), at load average 7.5-9.3: 8.8 min wall,
   CPU of everything 362 s, kernels' CPU 324 s (04 184 s; the others 140 s, their
   compiles now counted in the report's process).
+- the same once more at load average 6.1-6.6: 7.4 min wall, CPU of everything 412 s,
+  kernels' CPU 371 s (04 206 s, the others 165 s): contention inflates CPU time too.
 - every number the notebooks print is the same in all these runs (their text outputs
   compared line by line with the run before the changes).
 
