@@ -36,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from dynapave.units import to_si
 
@@ -131,6 +130,10 @@ def rectified_slope(profile: Profile):
     g = Vinv @ PR
     q0 = Vinv @ z0
     c_out = np.array([-1.0, 0.0, 1.0, 0.0]) @ V  # output Z3 - Z1 in modal coordinates
+    # imported here: scipy.signal costs about 0.4 s of CPU to import, which every run
+    # (a truck simulation needs pavement.road, not the IRI) would pay otherwise
+    import scipy.signal
+
     out = np.zeros(u.size)
     for j in range(4):  # q_j[i+1] = lam_j q_j[i] + g_j u[i]
         if lam[j].imag < 0:
