@@ -206,3 +206,60 @@ def test_a_relative_cache_folder_works_from_the_build_folder(tmp_path, monkeypat
     assert float(f([1.0, 0.0, 0.0])) == pytest.approx(1.0)
     assert len(list((tmp_path / "relative-cache").glob("cc-*.so"))) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["relative-cache"]
+
+
+@needs_gcc
+def test_a_working_compiler_is_probed_once_per_cache(tmp_path, monkeypatch):
+    """The probe's success is recorded in the cache folder: a later process only checks
+    that file; a record of another compiler (or none) probes again."""
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    probe = compiled.compiler_works.__wrapped__  # the uncached check
+    assert probe() is True
+    folder = tmp_path / "compiled"
+    (marker,) = folder.glob("probe-*.ok")
+    libs = sorted(folder.glob("cc-*.so"))
+    calls = []
+    real = ca.Function
+    monkeypatch.setattr(ca, "Function", lambda *a, **k: calls.append(a) or real(*a, **k))
+    assert probe() is True and calls == []  # the marker answers: nothing compiled
+    monkeypatch.setattr(compiled, "FLAGS", ("-O1",))  # another key: probes again
+    assert probe() is True and len(calls) == 1
+    assert len(list(folder.glob("probe-*.ok"))) == 2
+    assert len(list(folder.glob("cc-*.so"))) == len(libs) + 1  # the probe at -O1
+    assert compiled.clear_cache(folder) == len(libs) + 1 and not marker.exists()
+
+
+def test_no_compiler_writes_no_probe_record(tmp_path, monkeypatch):
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled.shutil, "which", lambda name: None)
+    assert compiled.compiler_works.__wrapped__() is False
+    assert not list(tmp_path.rglob("probe-*.ok"))
+
+
+@needs_gcc
+def test_an_unwritable_cache_still_hands_over_a_shared_library(tmp_path):
+    """Without a usable cache the compile step builds the library itself (the link step
+    only copies what the compile step made)."""
+    src = tmp_path / "one.c"
+    src.write_text("double one(void) { return 1.0; }\n")
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    obj = tmp_path / "one.o"
+    args = ["--cache", str(blocker / "cache"), "--", "gcc", "-fPIC", "-c", str(src), "-o"]
+    assert compiler_cache.main(args + [str(obj)]) == 0
+    assert compiler_cache.is_shared_library(str(obj))
+
+
+@needs_gcc
+def test_the_shim_starts_without_site_packages(tmp_path):
+    """CasADi runs the shim as ``python -I -S``: a hit and a link work without site."""
+    cc = compiled.jit_options(tmp_path / "cache")["jit_options"]["compiler"]
+    assert " -I -S " in cc
+    src = tmp_path / "one.c"
+    src.write_text("double one(void) { return 1.0; }\n")
+    obj, lib = tmp_path / "one.o", tmp_path / "one.so"
+    for _ in range(2):  # a build, then a hit
+        cmd = f"{cc} -O3 -fPIC -c {src} -o {obj}"
+        assert subprocess.call(cmd, shell=True) == 0
+    assert subprocess.call(f"{cc} {obj} -o {lib} -shared", shell=True) == 0
+    assert lib.read_bytes() == obj.read_bytes() and compiler_cache.is_shared_library(str(lib))

@@ -22,20 +22,19 @@ file lock (``cc-<key>.lock``, POSIX) makes a second process compiling the same m
 wait for the first and then use its library; without locks the atomic renames still
 leave a consistent entry. An unwritable cache folder compiles without caching.
 
-Run as ``python compiler_cache.py --cache DIR --tag TAG -- CC ARGS...``.
+Run as ``python -I -S compiler_cache.py --cache DIR --tag TAG -- CC ARGS...``. The
+script runs once per compile and once per link, so a hit must start fast: it imports
+only ``os``, ``sys``, ``hashlib`` and ``fcntl`` (the link step only ``os`` and ``sys``;
+no ``json``, ``pathlib``, ``shutil``, ``tempfile`` or ``subprocess``, each of which pulls
+in ``re`` or more; the record is read with the C JSON scanner) and is started without
+``site`` (``-S``): 15-20 ms of CPU a call instead of about 60 ms (measured on this
+machine, ``sh -c`` included).
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
-import shutil
-import subprocess
 import sys
-import tempfile
-import time
-from pathlib import Path
 
 __all__ = ["ELF_SHARED", "compile_cached", "lookup", "main", "source_key"]
 
@@ -43,9 +42,20 @@ __all__ = ["ELF_SHARED", "compile_cached", "lookup", "main", "source_key"]
 ELF_SHARED = 3
 
 
+def _which(cc: str) -> str | None:
+    """``shutil.which`` for a command name (without importing shutil)."""
+    if os.sep in cc:
+        return cc if os.access(cc, os.X_OK) else None
+    for folder in os.environ.get("PATH", os.defpath).split(os.pathsep):
+        path = os.path.join(folder or os.curdir, cc)
+        if os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+    return None
+
+
 def compiler_identity(cc: str) -> str:
     """The compiler's resolved path, size and modification time (a new compiler, a new key)."""
-    path = shutil.which(cc) or cc
+    path = _which(cc) or cc
     try:
         real = os.path.realpath(path)
         st = os.stat(real)
@@ -56,6 +66,8 @@ def compiler_identity(cc: str) -> str:
 
 def source_key(source: bytes, flags: list[str], cc: str, tag: str) -> str:
     """32 hex digits: SHA-256 of the tag, the compiler's identity, the flags and the source."""
+    import hashlib  # here, not at the top: the link step needs no hashing
+
     h = hashlib.sha256()
     for part in (tag, compiler_identity(cc), "\0".join(flags)):
         h.update(part.encode())
@@ -64,7 +76,9 @@ def source_key(source: bytes, flags: list[str], cc: str, tag: str) -> str:
     return h.hexdigest()[:32]
 
 
-def _digest(path: Path) -> tuple[str, int]:
+def _digest(path: str) -> tuple[str, int]:
+    import hashlib
+
     h = hashlib.sha256()
     size = 0
     with open(path, "rb") as f:
@@ -74,37 +88,84 @@ def _digest(path: Path) -> tuple[str, int]:
     return h.hexdigest(), size
 
 
-def lookup(cache: Path, key: str) -> Path | None:
-    """The valid library stored for ``key``, or None; a corrupt entry is removed."""
-    record = cache / f"cc-{key}.json"
-    if not record.exists():
+def _read_record(text: str) -> dict:
+    """A record's JSON object, parsed by the C scanner of ``json`` (``_json``):
+    ``import json`` itself costs more than the rest of a cache hit. Anything that scanner
+    does not read as one object (a garbled record) goes to ``json.loads``, which says
+    why (``ValueError``)."""
+    text = text.strip()
+    try:
+        import _json
+
+        class _Context:
+            strict = True
+            object_hook = None
+            object_pairs_hook = None
+            parse_float = float
+            parse_int = int
+            parse_constant = float
+
+        value, end = _json.make_scanner(_Context())(text, 0)
+        if end == len(text) and isinstance(value, dict):
+            return value
+    except Exception:  # noqa: BLE001 - the C scanner's errors are its own; json says why
+        pass
+    import json
+
+    value = json.loads(text)
+    if not isinstance(value, dict):
+        raise ValueError("a record is one JSON object")
+    return value
+
+
+def _lookup(cache: str, key: str) -> str | None:
+    record = os.path.join(cache, f"cc-{key}.json")
+    if not os.path.exists(record):
         return None
     try:
-        info = json.loads(record.read_text())
-        lib = cache / info["library"]
+        with open(record, encoding="utf-8") as f:
+            info = _read_record(f.read())
+        lib = os.path.join(cache, info["library"])
         digest, size = _digest(lib)
         if digest == info["sha256"] and size == info["size"]:
             return lib
     except (OSError, ValueError, KeyError, TypeError):
         pass
     sys.stderr.write(f"dynapave: compiled model {key} in {cache} is corrupt; rebuilding it\n")
-    remove_entry(cache, key)
+    _remove_entry(cache, key)
     return None
 
 
-def remove_entry(cache: Path, key: str) -> None:
-    """Remove the record and every library of ``key`` (missing files are fine)."""
-    for f in [cache / f"cc-{key}.json", *cache.glob(f"cc-{key}-*.so")]:
+def lookup(cache, key: str):
+    """The valid library stored for ``key`` (a ``Path``), or None; a corrupt entry is removed."""
+    from pathlib import Path
+
+    found = _lookup(os.fspath(cache), key)
+    return None if found is None else Path(found)
+
+
+def _remove_entry(cache: str, key: str) -> None:
+    names = [f"cc-{key}.json"]
+    try:
+        names += [n for n in os.listdir(cache) if n.startswith(f"cc-{key}-") and n.endswith(".so")]
+    except OSError:
+        pass
+    for name in names:
         try:
-            f.unlink()
+            os.unlink(os.path.join(cache, name))
         except OSError:
             pass
+
+
+def remove_entry(cache, key: str) -> None:
+    """Remove the record and every library of ``key`` (missing files are fine)."""
+    _remove_entry(os.fspath(cache), key)
 
 
 class _Lock:
     """An exclusive POSIX file lock on ``path`` (no-op where fcntl is unavailable)."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: str):
         self.path = path
 
     def __enter__(self):
@@ -122,12 +183,36 @@ class _Lock:
         return False
 
 
-def _atomic_write(cache: Path, name: str, write) -> None:
-    fd, tmp = tempfile.mkstemp(dir=cache, prefix=".tmp-", suffix=Path(name).suffix)
-    os.close(fd)
+def _temporary(cache: str, suffix: str) -> str:
+    """A new empty file ``.tmp-*`` in ``cache`` (``tempfile.mkstemp`` without tempfile)."""
+    for _ in range(100):
+        path = os.path.join(cache, f".tmp-{os.getpid()}-{os.urandom(6).hex()}{suffix}")
+        try:
+            os.close(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free temporary name in {cache}")
+
+
+def _copy(src: str, dst: str) -> None:
+    """Copy the file ``src`` to ``dst`` (contents only, as ``shutil.copyfile``)."""
+    with open(src, "rb") as fin, open(dst, "wb") as fout:
+        while block := fin.read(1 << 20):
+            fout.write(block)
+
+
+def _call(command: list[str]) -> int:
+    import subprocess
+
+    return subprocess.call(command)
+
+
+def _atomic_write(cache: str, name: str, write) -> None:
+    tmp = _temporary(cache, os.path.splitext(name)[1])
     try:
         write(tmp)
-        os.replace(tmp, cache / name)
+        os.replace(tmp, os.path.join(cache, name))
     except BaseException:
         try:
             os.unlink(tmp)
@@ -136,38 +221,43 @@ def _atomic_write(cache: Path, name: str, write) -> None:
         raise
 
 
-def compile_cached(cache: Path, tag: str, cc: str, args: list[str]) -> int:
+def compile_cached(cache, tag: str, cc: str, args: list[str]) -> int:
     """The compile step ``cc args`` (with ``-c SOURCE -o OUT``) through the cache; the
-    return code of the compiler (0 on a cache hit)."""
+    return code of the compiler (0 on a cache hit). ``OUT`` is always a shared library
+    (also when the cache folder is unwritable), so the link step only copies it."""
+    cache = os.fspath(cache)
     out = args[args.index("-o") + 1]
     source = next(a for a in args if a.endswith(".c"))
     flags = [a for i, a in enumerate(args) if a not in ("-c", "-o", source) and args[i - 1] != "-o"]
-    src = Path(source).read_bytes()
+    with open(source, "rb") as f:
+        src = f.read()
     key = source_key(src, flags, cc, tag)
     try:
-        cache.mkdir(parents=True, exist_ok=True)
-        with _Lock(cache / f"cc-{key}.lock"):
-            lib = lookup(cache, key)
+        os.makedirs(cache, exist_ok=True)
+        with _Lock(os.path.join(cache, f"cc-{key}.lock")):
+            lib = _lookup(cache, key)
             if lib is None:
                 lib = _build(cache, key, tag, cc, flags, source)
                 if lib is None:  # the compiler failed: say why by running it plainly
-                    return subprocess.call([cc, *args])
+                    return _call([cc, *args])
     except OSError:  # an unwritable cache is not an error: compile without it
-        return subprocess.call([cc, *args])
-    shutil.copyfile(lib, out)
+        return _call([cc, *flags, "-shared", source, "-o", out])
+    _copy(lib, out)
     return 0
 
 
-def _build(cache: Path, key: str, tag: str, cc: str, flags: list[str], source: str):
-    fd, tmp = tempfile.mkstemp(dir=cache, prefix=".tmp-", suffix=".so")
-    os.close(fd)
+def _build(cache: str, key: str, tag: str, cc: str, flags: list[str], source: str):
+    import json
+    import time
+
+    tmp = _temporary(cache, ".so")
     try:
-        rc = subprocess.call([cc, *flags, "-shared", source, "-o", tmp])
+        rc = _call([cc, *flags, "-shared", source, "-o", tmp])
         if rc != 0:
             return None
-        digest, size = _digest(Path(tmp))
+        digest, size = _digest(tmp)
         name = f"cc-{key}-{digest[:12]}.so"
-        os.replace(tmp, cache / name)
+        os.replace(tmp, os.path.join(cache, name))
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
@@ -180,8 +270,13 @@ def _build(cache: Path, key: str, tag: str, cc: str, flags: list[str], source: s
         "flags": flags,
         "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
     }
-    _atomic_write(cache, f"cc-{key}.json", lambda p: Path(p).write_text(json.dumps(info)))
-    return cache / name
+
+    def write(path):
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(json.dumps(info))
+
+    _atomic_write(cache, f"cc-{key}.json", write)
+    return os.path.join(cache, name)
 
 
 def is_shared_library(path: str) -> bool:
@@ -198,15 +293,15 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     split = argv.index("--")
     opts, (cc, *args) = argv[:split], argv[split + 1 :]
-    cache = Path(opts[opts.index("--cache") + 1])
+    cache = opts[opts.index("--cache") + 1]
     tag = opts[opts.index("--tag") + 1] if "--tag" in opts else ""
     if "-c" in args and "-o" in args and any(a.endswith(".c") for a in args):
         return compile_cached(cache, tag, cc, args)
     inputs = [a for i, a in enumerate(args) if not a.startswith("-") and args[i - 1] != "-o"]
     if "-o" in args and len(inputs) == 1 and is_shared_library(inputs[0]):
-        shutil.copyfile(inputs[0], args[args.index("-o") + 1])  # the link step of a hit
+        _copy(inputs[0], args[args.index("-o") + 1])  # the link step of a hit
         return 0
-    return subprocess.call([cc, *args])
+    return _call([cc, *args])
 
 
 if __name__ == "__main__":
