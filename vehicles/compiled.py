@@ -213,11 +213,14 @@ def resolve_jit(jit) -> bool:
 
 
 def cache_info(cache=None) -> dict:
-    """``{"path": str, "files": int, "bytes": int}``: the compiled libraries stored."""
+    """``{"path": str, "files": int, "bytes": int}``: the compiled libraries stored
+    (``files``) and the bytes of the libraries and the stored functions
+    (:mod:`vehicles.compiled_store`)."""
     d = Path(cache) if cache is not None else cache_dir()
     files = sorted(d.glob("cc-*.so")) if d.is_dir() else []
+    blobs = sorted(d.glob("fn-*.casadi")) if d.is_dir() else []
     size = 0
-    for f in files:
+    for f in files + blobs:
         with contextlib.suppress(OSError):
             size += f.stat().st_size
     return {"path": str(d), "files": len(files), "bytes": size}
@@ -229,7 +232,8 @@ def clear_cache(cache=None) -> int:
     d = Path(cache) if cache is not None else cache_dir()
     removed = 0
     if d.is_dir():
-        for pattern in ("cc-*.so", "cc-*.json", "cc-*.lock", "probe-*.ok"):
+        patterns = ("cc-*.so", "cc-*.json", "cc-*.lock", "probe-*.ok")
+        for pattern in (*patterns, "fn-*.casadi", "fn-*.json", "fn-*.lock"):
             for f in d.glob(pattern):
                 try:
                     f.unlink()

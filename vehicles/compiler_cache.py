@@ -36,7 +36,17 @@ from __future__ import annotations
 import os
 import sys
 
-__all__ = ["ELF_SHARED", "compile_cached", "lookup", "main", "source_key"]
+__all__ = [
+    "ELF_SHARED",
+    "FileLock",
+    "atomic_write",
+    "compile_cached",
+    "file_digest",
+    "lookup",
+    "main",
+    "read_record",
+    "source_key",
+]
 
 #: ELF header type of a shared object (``e_type`` = ET_DYN)
 ELF_SHARED = 3
@@ -76,7 +86,8 @@ def source_key(source: bytes, flags: list[str], cc: str, tag: str) -> str:
     return h.hexdigest()[:32]
 
 
-def _digest(path: str) -> tuple[str, int]:
+def file_digest(path: str) -> tuple[str, int]:
+    """SHA-256 (hex) and size in bytes of the file ``path``."""
     import hashlib
 
     h = hashlib.sha256()
@@ -88,7 +99,7 @@ def _digest(path: str) -> tuple[str, int]:
     return h.hexdigest(), size
 
 
-def _read_record(text: str) -> dict:
+def read_record(text: str) -> dict:
     """A record's JSON object, parsed by the C scanner of ``json`` (``_json``):
     ``import json`` itself costs more than the rest of a cache hit. Anything that scanner
     does not read as one object (a garbled record) goes to ``json.loads``, which says
@@ -124,9 +135,9 @@ def _lookup(cache: str, key: str) -> str | None:
         return None
     try:
         with open(record, encoding="utf-8") as f:
-            info = _read_record(f.read())
+            info = read_record(f.read())
         lib = os.path.join(cache, info["library"])
-        digest, size = _digest(lib)
+        digest, size = file_digest(lib)
         if digest == info["sha256"] and size == info["size"]:
             return lib
     except (OSError, ValueError, KeyError, TypeError):
@@ -162,7 +173,7 @@ def remove_entry(cache, key: str) -> None:
     _remove_entry(os.fspath(cache), key)
 
 
-class _Lock:
+class FileLock:
     """An exclusive POSIX file lock on ``path`` (no-op where fcntl is unavailable)."""
 
     def __init__(self, path: str):
@@ -208,7 +219,8 @@ def _call(command: list[str]) -> int:
     return subprocess.call(command)
 
 
-def _atomic_write(cache: str, name: str, write) -> None:
+def atomic_write(cache: str, name: str, write) -> None:
+    """Write ``cache/name`` through ``write(temporary path)`` and an atomic rename."""
     tmp = _temporary(cache, os.path.splitext(name)[1])
     try:
         write(tmp)
@@ -234,7 +246,7 @@ def compile_cached(cache, tag: str, cc: str, args: list[str]) -> int:
     key = source_key(src, flags, cc, tag)
     try:
         os.makedirs(cache, exist_ok=True)
-        with _Lock(os.path.join(cache, f"cc-{key}.lock")):
+        with FileLock(os.path.join(cache, f"cc-{key}.lock")):
             lib = _lookup(cache, key)
             if lib is None:
                 lib = _build(cache, key, tag, cc, flags, source)
@@ -255,7 +267,7 @@ def _build(cache: str, key: str, tag: str, cc: str, flags: list[str], source: st
         rc = _call([cc, *flags, "-shared", source, "-o", tmp])
         if rc != 0:
             return None
-        digest, size = _digest(tmp)
+        digest, size = file_digest(tmp)
         name = f"cc-{key}-{digest[:12]}.so"
         os.replace(tmp, os.path.join(cache, name))
     finally:
@@ -275,7 +287,7 @@ def _build(cache: str, key: str, tag: str, cc: str, flags: list[str], source: st
         with open(path, "w", encoding="utf-8") as f:
             f.write(json.dumps(info))
 
-    _atomic_write(cache, f"cc-{key}.json", write)
+    atomic_write(cache, f"cc-{key}.json", write)
     return os.path.join(cache, name)
 
 

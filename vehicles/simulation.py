@@ -36,7 +36,7 @@ from dynapave.errors import ScenarioError, SolverError
 from dynapave.parameters import Parameter
 from dynapave.units import MPH, to_si
 
-from . import compiled
+from . import compiled, compiled_store
 from .assembly import FORCE_SCALE
 from .library import AxleGeometry, AxleGeometryJacobian, Vehicle
 from .result import SimulationResult
@@ -192,8 +192,21 @@ class Simulator:
         jit_opts = compiled.jit_options() if self.jit else {}
         opts.update(jit_opts)
         grid = list(self.distance)
-        with compiled.building():
-            self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
+        if self.jit:  # built once per machine, then deserialised (vehicles.compiled_store)
+            names = [k for k in ("x", "z", "p", "t") if k in dae]
+            image = ca.Function(
+                "dae", [dae[k] for k in names], [dae["ode"], dae.get("alg", ca.MX(0, 1))]
+            )
+            self._integrator = compiled_store.load_or_build(
+                "vehicle",
+                (image.serialize(), repr(sorted(opts.items())), np.asarray(grid).tobytes()),
+                lambda: ca.integrator(
+                    "vehicle", "idas", dae, grid[0], grid, {**opts, "jit_serialize": "embed"}
+                ),
+            )
+        else:
+            with compiled.building():
+                self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
         self._dae, self._opts = dae, opts
         # static equilibrium: Newton on (q, lambda) with the road under the tires at s0
         r0, _ = self.road.inputs(self.distance[0] - offsets, footprints, V, scales)
@@ -229,8 +242,18 @@ class Simulator:
         xs = ca.MX.sym("xs", nx)
         ss = ca.MX.sym("ss")
         rs, rds = self.road.inputs(ss - offsets, footprints, V, scales)
-        with compiled.building():
-            f_out = ca.Function("tire_out", [xs, ss, P], [m.f_tire(xs, pv, rs, rds)], jit_opts)
+        tire_out = m.f_tire(xs, pv, rs, rds)
+        if self.jit:
+            image = ca.Function("tire_out", [xs, ss, P], [tire_out])
+            f_out = compiled_store.load_or_build(
+                "tire_out",
+                (image.serialize(), repr(sorted(jit_opts.items()))),
+                lambda: ca.Function(
+                    "tire_out", [xs, ss, P], [tire_out], {**jit_opts, "jit_serialize": "embed"}
+                ),
+            )
+        else:
+            f_out = ca.Function("tire_out", [xs, ss, P], [tire_out])
         n_out = len(grid)
         F = f_out.map(n_out)(X, ca.DM(self.distance).T, ca.repmat(P, 1, n_out))
         self.function = ca.Function("tire_forces", [P], [F], ["p"], ["tire_force"])

@@ -1,0 +1,149 @@
+"""Compiled functions kept whole (vehicles.compiled_store): built once, deserialised after,
+a corrupt blob rebuilt, concurrent builds leave one valid entry, the truck model's
+integrator and its adjoint from a stored function give the same numbers to the bit."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from vehicles import compiled, compiled_store
+
+needs_gcc = pytest.mark.skipif(shutil.which("gcc") is None, reason="needs a C compiler")
+ROOT = Path(__file__).resolve().parents[1]
+V = [0.3, -1.2, 2.0]
+EXPECTED = (0.09 + 1.44 + 4.0) * 0.3 + np.sin(-1.2)
+
+
+def _cubic(cache, calls):
+    """The stored compiled function of one small expression; ``calls`` counts builds."""
+    x = ca.SX.sym("x", 3)
+    expr = ca.sumsqr(x) * x[0] + ca.sin(x[1])
+    opts = compiled.jit_options(cache)
+
+    def build():
+        calls.append(1)
+        return ca.Function("cubic", [x], [expr], {**opts, "jit_serialize": "embed"})
+
+    image = ca.Function("cubic", [x], [expr]).serialize()
+    return compiled_store.load_or_build("cubic", (image, repr(sorted(opts.items()))), build, cache)
+
+
+@needs_gcc
+def test_a_function_is_built_once_then_deserialised(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    cache = tmp_path / "cache"
+    calls = []
+    f = _cubic(cache, calls)
+    g = _cubic(cache, calls)
+    assert calls == [1]  # the second came from the store
+    assert float(f(V)) == pytest.approx(EXPECTED, rel=1e-15) and float(g(V)) == float(f(V))
+    (record,) = cache.glob("fn-*.json")
+    info = json.loads(record.read_text())
+    assert (cache / info["blob"]).stat().st_size == info["size"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache"]  # nothing in the cwd
+    assert compiled.cache_info(cache)["bytes"] >= info["size"]
+    compiled.clear_cache(cache)
+    assert not list(cache.glob("fn-*"))
+
+
+def test_the_key_follows_every_part_and_the_flags(monkeypatch):
+    k = compiled_store.function_key(["graph", b"options"])
+    assert k == compiled_store.function_key(["graph", b"options"])
+    assert k != compiled_store.function_key(["graph", b"options2"])
+    assert k != compiled_store.function_key(["graphoptions"])  # parts are not concatenated
+    monkeypatch.setattr(compiled, "FLAGS", ("-O1",))
+    assert k != compiled_store.function_key(["graph", b"options"])
+
+
+@needs_gcc
+def test_a_truncated_or_garbled_entry_is_detected_and_rebuilt(tmp_path, capfd):
+    cache = tmp_path / "cache"
+    calls = []
+    _cubic(cache, calls)
+    (blob,) = cache.glob("fn-*.casadi")
+    with open(blob, "r+b") as fh:
+        fh.truncate(blob.stat().st_size // 2)
+    g = _cubic(cache, calls)
+    assert "corrupt; rebuilding" in capfd.readouterr().err and calls == [1, 1]
+    assert float(g(V)) == pytest.approx(EXPECTED, rel=1e-15)
+    (record,) = cache.glob("fn-*.json")
+    record.write_text("{not json")
+    assert float(_cubic(cache, calls)(V)) == pytest.approx(EXPECTED, rel=1e-15)
+    assert calls == [1, 1, 1] and len(list(cache.glob("fn-*.casadi"))) == 1
+    assert float(_cubic(cache, calls)(V)) == pytest.approx(EXPECTED, rel=1e-15)
+    assert calls == [1, 1, 1]
+
+
+def test_an_unwritable_folder_builds_without_storing(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    x = ca.SX.sym("x")
+    f = compiled_store.load_or_build(
+        "twice", ("twice",), lambda: ca.Function("twice", [x], [2 * x]), blocker / "cache"
+    )
+    assert float(f(1.5)) == 3.0
+
+
+@needs_gcc
+def test_processes_storing_one_function_at_once_leave_one_valid_entry(tmp_path):
+    code = (
+        "import sys, casadi as ca\n"
+        "from vehicles import compiled, compiled_store\n"
+        "x = ca.SX.sym('x', 2)\n"
+        "e = ca.sin(x[0]) * ca.exp(x[1])\n"
+        "opts = compiled.jit_options(sys.argv[1])\n"
+        "f = compiled_store.load_or_build('f2', ('f2', repr(sorted(opts.items()))),"
+        " lambda: ca.Function('f2', [x], [e], {**opts, 'jit_serialize': 'embed'}), sys.argv[1])\n"
+        "print(repr(float(f([0.5, 0.25]))))\n"
+    )
+    cache = tmp_path / "cache"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", code, str(cache)],
+            env=env,
+            cwd=tmp_path,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for _ in range(3)
+    ]
+    outs = [p.communicate() for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0], [e[-500:] for _, e in outs]
+    assert {o.strip() for o, _ in outs} == {repr(float(np.sin(0.5) * np.exp(0.25)))}
+    assert len(list(cache.glob("fn-*.json"))) == 1 and len(list(cache.glob("fn-*.casadi"))) == 1
+    assert not list(cache.glob(".tmp-*"))
+
+
+@pytest.mark.slow
+@needs_gcc
+def test_a_stored_truck_model_gives_the_same_forces_and_gradient(tmp_path, monkeypatch):
+    """A second Simulator of the same truck and road deserialises its integrator and
+    output function (no build): forces and adjoint gradient equal to the bit."""
+    import vehicles
+    from tests.support.profiles import FaultedProfile
+
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path / "cache"))
+    truck = vehicles.make_vehicle("single_leaf")
+    out = []
+    for _ in range(2):
+        sim = vehicles.Simulator(truck, FaultedProfile(3), output_spacing=0.25, jit=True)
+        p = sim.default_values
+        F = np.asarray(sim.function(p))
+        g = np.asarray(sim.reverse(1)(p, F, np.ones(F.shape))).ravel()
+        out.append((F, g))
+        if len(out) == 1:
+            built = sorted(p.name for p in (tmp_path / "cache" / "compiled").glob("fn-*.casadi"))
+            assert len(built) == 2  # the integrator and the output function
+            monkeypatch.setattr(ca, "integrator", None)  # a second build would fail
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])

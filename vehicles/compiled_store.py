@@ -1,0 +1,149 @@
+"""Compiled truck functions kept whole: CasADi's serialised Function, library embedded.
+
+The compiled-model cache (:mod:`vehicles.compiler_cache`) spares the C compiler, but a
+new :class:`vehicles.Simulator` still has CasADi build the integrator, generate its C
+source (the right-hand side and its Jacobian) and call the cache's shim to get the
+library back: about 0.13 s of CPU for the 2S1, half of it the shim's processes. This
+store keeps each compiled function as built, serialised by ``Function.serialize`` with
+``jit_serialize="embed"`` (the expression graph, the options and the compiled library in
+one blob), in the same cache folder; a later process deserialises it (about 0.03 s),
+with no code generation and no compiler call. The adjoint is not stored: a deserialised
+integrator builds its ``reverse`` through the compiled-model cache as a built one does.
+
+The key (:func:`function_key`) is a SHA-256 of everything the function is made of: the
+serialised symbolic expression (the DAE or the output function, with the road's
+splines), the construction's options (the jit options name the shim, the cache folder
+and the compiler flags), the integration grid, CasADi's version and the compiler's
+identity. Entries, beside the compiled libraries:
+
+- ``fn-<key>-<digest>.casadi``: the serialised function, named by its SHA-256 prefix;
+- ``fn-<key>.json``: the record (blob file name, full SHA-256, size, name, created).
+
+As in the compiled-model cache an entry is used only when its record parses and the
+blob's SHA-256 and size match (a corrupt entry is removed and built again, one line on
+stderr); a file lock (``fn-<key>.lock``) lets one process build while another waits,
+and the blob is renamed into place before its record. An unwritable folder builds
+without storing. Deserialisation runs in the private build folder
+(:func:`vehicles.compiled.building`), as construction does.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable
+from pathlib import Path
+
+import casadi as ca
+
+from . import compiled
+from .compiler_cache import FileLock, atomic_write, compiler_identity, file_digest, read_record
+
+__all__ = ["FORMAT", "function_key", "load_or_build"]
+
+#: Version of the entries' layout (part of the key).
+FORMAT = "dynapave-function-1"
+
+
+def function_key(parts: Iterable[str | bytes]) -> str:
+    """32 hex digits: SHA-256 of ``parts`` (strings or bytes), :data:`FORMAT`, CasADi's
+    version, the compiler flags and the compiler's identity."""
+    h = hashlib.sha256()
+    fixed = (FORMAT, ca.__version__, " ".join(compiled.FLAGS), compiler_identity(compiled.COMPILER))
+    for part in (*fixed, *parts):
+        data = part if isinstance(part, bytes) else str(part).encode()
+        h.update(len(data).to_bytes(8, "little"))
+        h.update(data)
+    return h.hexdigest()[:32]
+
+
+def _lookup(folder: str, key: str) -> str | None:
+    """The valid blob's path for ``key``, or None; a corrupt entry is removed."""
+    record = os.path.join(folder, f"fn-{key}.json")
+    if not os.path.exists(record):
+        return None
+    try:
+        with open(record, encoding="utf-8") as f:
+            info = read_record(f.read())
+        blob = os.path.join(folder, info["blob"])
+        digest, size = file_digest(blob)
+        if digest == info["sha256"] and size == info["size"]:
+            return blob
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    _corrupt(folder, key)
+    return None
+
+
+def _corrupt(folder: str, key: str) -> None:
+    sys.stderr.write(f"dynapave: stored function {key} in {folder} is corrupt; rebuilding it\n")
+    names = [f"fn-{key}.json"]
+    try:
+        names += [n for n in os.listdir(folder) if n.startswith(f"fn-{key}-")]
+    except OSError:
+        pass
+    for name in names:
+        try:
+            os.unlink(os.path.join(folder, name))
+        except OSError:
+            pass
+
+
+def _store(folder: str, key: str, name: str, function: ca.Function) -> None:
+    text = function.serialize().encode()
+    digest = hashlib.sha256(text).hexdigest()
+    blob = f"fn-{key}-{digest[:12]}.casadi"
+
+    def write_blob(path):
+        with open(path, "wb") as f:
+            f.write(text)
+
+    def write_record(path):
+        info = {
+            "blob": blob,
+            "sha256": digest,
+            "size": len(text),
+            "function": name,
+            "casadi": ca.__version__,
+            "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        }
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(json.dumps(info))
+
+    atomic_write(folder, blob, write_blob)
+    atomic_write(folder, f"fn-{key}.json", write_record)
+
+
+def load_or_build(
+    name: str, parts: Iterable[str | bytes], build: Callable[[], ca.Function], cache=None
+) -> ca.Function:
+    """The compiled function ``name`` of key ``function_key(parts)``: deserialised from
+    the store, or ``build()`` (which must construct it with ``jit_serialize="embed"``)
+    stored and returned. ``cache``: the folder (default :func:`vehicles.compiled.cache_dir`)."""
+    folder = os.fspath((compiled.cache_dir() if cache is None else Path(cache)).absolute())
+    key = function_key(parts)
+    try:
+        os.makedirs(folder, exist_ok=True)
+        with FileLock(os.path.join(folder, f"fn-{key}.lock")):
+            blob = _lookup(folder, key)
+            if blob is not None:
+                with open(blob, encoding="utf-8") as f:
+                    text = f.read()
+                try:
+                    with compiled.building():
+                        return ca.Function.deserialize(text)
+                except RuntimeError:
+                    _corrupt(folder, key)
+            with compiled.building():  # serialised while its library is still on disk
+                function = build()
+                try:
+                    _store(folder, key, name, function)
+                except (OSError, RuntimeError):
+                    pass  # a full disk, a function CasADi cannot serialise: built next time
+            return function
+    except OSError:  # an unwritable cache folder: build without storing
+        with compiled.building():
+            return build()
