@@ -11,6 +11,26 @@ truck model); the warm run reads them from disk, as a new process would, and a t
 run reuses what the process already holds (the slab results and the truck simulator).
 Wall and CPU seconds are printed (other processes on a shared machine inflate wall
 time).
+
+The truck model's part of a warm run ("profile and truck model"; CPU of the process
+and of the compiler processes it starts, load average about 1-2):
+
+- before: 1.14-1.26 s, of which 0.4-0.5 s importing ``scipy.signal`` (only the IRI
+  uses it, ``pavement.road`` imported it), 0.12 s generating CasADi's C source for
+  the integrator and the output function, 0.33-0.36 s in the compiler shim (six
+  ``python -I`` processes, about 60 ms each: probe, integrator, output function,
+  each a compile and a link step, all cache hits);
+- kept: ``scipy.signal`` imported where the IRI filter runs (-0.4 s); the shim run
+  as ``python -I -S`` importing only ``os``, ``sys``, ``hashlib``, ``fcntl`` on a
+  hit (15-20 ms a call; ``site`` alone was 35 ms, ``json``/``pathlib``/``shutil``/
+  ``tempfile`` 10-20 ms each through ``re``); the probe's success recorded in the
+  cache (``probe-*.ok``: no probe compile after the first); the integrator and the
+  output function kept serialised with their library embedded
+  (``vehicles.compiled_store``: no code generation, no shim call; deserialising is
+  0.03-0.05 s). Now 0.08-0.15 s for the Simulator, 0.15-0.25 s for the stage.
+- not done: loading hand-written ``casadi.external`` libraries (the adjoint asks for
+  derivatives CasADi chooses) and a shell-script link step (``sh -c cp``: 3 ms
+  instead of 10-15 ms, but one more program to trust).
 """
 
 import argparse

@@ -124,7 +124,7 @@ def base_case(repeat: int, jit: bool) -> None:
     t, c = time.perf_counter(), time.process_time()
     sim = case.simulator(vehicle, profile, jit=jit)
     print(
-        f"base case: {vehicle.name} at {case.vehicle_label}, rtol {sim.rtol:.0e}, "
+        f"base case: {vehicle.name} ({case.vehicle_label}), rtol {sim.rtol:.0e}, "
         f"{len(sim.distance)} stations {sim.distance[1] - sim.distance[0]:.2f} m apart, "
         f"jit {sim.jit}; simulator {time.perf_counter() - t:.2f} s "
         f"({time.process_time() - c:.2f} s CPU in this process)"
