@@ -147,3 +147,29 @@ def test_a_stored_truck_model_gives_the_same_forces_and_gradient(tmp_path, monke
             assert len(built) == 2  # the integrator and the output function
             monkeypatch.setattr(ca, "integrator", None)  # a second build would fail
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
+
+
+@needs_gcc
+def test_a_stored_integrator_and_its_adjoint_equal_a_built_one(tmp_path, monkeypatch):
+    """x' = -p x on a grid: the stored integrator's outputs and its adjoint (built from
+    the deserialised integrator) equal those of the first, built, one to the bit."""
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    x, p, t = ca.MX.sym("x"), ca.MX.sym("p"), ca.MX.sym("t")
+    dae = {"x": x, "p": p, "t": t, "ode": -p * x * (1 + 0.1 * ca.sin(t))}
+    grid = [0.0, 0.5, 1.0, 2.0]
+    opts = {**compiled.jit_options(), "reltol": 1e-10, "abstol": 1e-12}
+    results = []
+    for _ in range(2):
+        f = compiled_store.integrator("decay", dae, grid, opts)
+        xf = np.asarray(f(x0=1.0, p=0.7)["xf"]).ravel()
+        P = ca.MX.sym("P")
+        F = ca.Function("F", [P], [f(x0=1.0, p=P)["xf"]])
+        g = np.asarray(F.reverse(1)(0.7, xf, np.ones((1, len(grid))))).ravel()
+        results.append((xf, g))
+        monkeypatch.setattr(ca, "integrator", None)  # the second must come from the store
+    blobs = list((tmp_path / "compiled").glob("fn-*.casadi"))
+    assert len(blobs) == 1
+    assert np.array_equal(results[0][0], results[1][0])
+    assert np.array_equal(results[0][1], results[1][1])
+    exact = np.exp(-0.7 * (np.array(grid) + 0.1 * (1 - np.cos(grid))))
+    np.testing.assert_allclose(results[0][0], exact, rtol=1e-8)

@@ -38,11 +38,12 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from . import compiled
 from .compiler_cache import FileLock, atomic_write, compiler_identity, file_digest, read_record
 
-__all__ = ["FORMAT", "function_key", "load_or_build"]
+__all__ = ["FORMAT", "function", "function_key", "integrator", "load_or_build"]
 
 #: Version of the entries' layout (part of the key).
 FORMAT = "dynapave-function-1"
@@ -147,3 +148,34 @@ def load_or_build(
     except OSError:  # an unwritable cache folder: build without storing
         with compiled.building():
             return build()
+
+
+def integrator(name: str, dae: dict, grid, opts: dict) -> ca.Function:
+    """``casadi.integrator(name, "idas", dae, grid[0], grid, opts)`` with jit ``opts``,
+    stored: keyed by the serialised DAE, the options and the grid."""
+    ins = [k for k in ("t", "x", "z", "p", "u") if k in dae]
+    outs = [k for k in ("ode", "alg", "quad") if k in dae]
+    image = ca.Function("dae", [dae[k] for k in ins], [dae[k] for k in outs], ins, outs)
+    grid = [float(g) for g in grid]
+    parts = (
+        "idas",
+        name,
+        image.serialize(),
+        repr(sorted(opts.items())),
+        np.asarray(grid).tobytes(),
+    )
+    embed = {**opts, "jit_serialize": "embed"}
+
+    def build():
+        return ca.integrator(name, "idas", dae, grid[0], grid, embed)
+
+    return load_or_build(name, parts, build)
+
+
+def function(name: str, inputs: list, outputs: list, opts: dict) -> ca.Function:
+    """``casadi.Function(name, inputs, outputs, opts)`` with jit ``opts``, stored: keyed
+    by the serialised expression and the options."""
+    image = ca.Function(name, inputs, outputs)
+    parts = ("function", name, image.serialize(), repr(sorted(opts.items())))
+    embed = {**opts, "jit_serialize": "embed"}
+    return load_or_build(name, parts, lambda: ca.Function(name, inputs, outputs, embed))

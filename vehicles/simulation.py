@@ -193,17 +193,7 @@ class Simulator:
         opts.update(jit_opts)
         grid = list(self.distance)
         if self.jit:  # built once per machine, then deserialised (vehicles.compiled_store)
-            names = [k for k in ("x", "z", "p", "t") if k in dae]
-            image = ca.Function(
-                "dae", [dae[k] for k in names], [dae["ode"], dae.get("alg", ca.MX(0, 1))]
-            )
-            self._integrator = compiled_store.load_or_build(
-                "vehicle",
-                (image.serialize(), repr(sorted(opts.items())), np.asarray(grid).tobytes()),
-                lambda: ca.integrator(
-                    "vehicle", "idas", dae, grid[0], grid, {**opts, "jit_serialize": "embed"}
-                ),
-            )
+            self._integrator = compiled_store.integrator("vehicle", dae, grid, opts)
         else:
             with compiled.building():
                 self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
@@ -244,14 +234,7 @@ class Simulator:
         rs, rds = self.road.inputs(ss - offsets, footprints, V, scales)
         tire_out = m.f_tire(xs, pv, rs, rds)
         if self.jit:
-            image = ca.Function("tire_out", [xs, ss, P], [tire_out])
-            f_out = compiled_store.load_or_build(
-                "tire_out",
-                (image.serialize(), repr(sorted(jit_opts.items()))),
-                lambda: ca.Function(
-                    "tire_out", [xs, ss, P], [tire_out], {**jit_opts, "jit_serialize": "embed"}
-                ),
-            )
+            f_out = compiled_store.function("tire_out", [xs, ss, P], [tire_out], jit_opts)
         else:
             f_out = ca.Function("tire_out", [xs, ss, P], [tire_out])
         n_out = len(grid)
