@@ -27,7 +27,9 @@ states by 0.2-2 % of their range at rtol 1e-4):
 - dropped: the full-Jacobian strategy for the model's SX function (``jac_penalty``
   0: 149 entries directly instead of 16 seeded sweeps): 9-11 % less CPU, but the
   Jacobian differs in the last bit at a few points and the path moves (max state
-  difference 7e-3 for the 2S1, 2e-2 for the four-leaf); IDAS's linear solver
+  difference 7e-3 for the 2S1, 2e-2 for the four-leaf; the base-case summary
+  moved by 3e-6 to 3e-5 relative, e.g. the peak normalised load 1.1161599 ->
+  1.1161885); IDAS's linear solver
   ``csparse`` (+7 %), ``lapacklu`` (+9 %), ``lapackqr`` (+55 %) against the
   default ``qr``, each moving the path by 2-3e-3; fewer output stations or a grid
   of two points (the stations are IDAS stop times: the path moves, and the forces
