@@ -15,7 +15,9 @@ is most of it), 2 900 Jacobian evaluations (about 8 us each, 20 %: CasADi's forw
 mode with 16 directions through the SX model, seeds on all 46 parameters included),
 the rest in IDAS and its QR factorisations and solves; outside the integrator the
 tire forces at the 3 700 stations (3-4 ms, 3 %) and under 0.1 ms of Python per run.
-The 2S1 takes 8 100 steps (36 ms), the walking beam 9 400, the air 3S2 7 900.
+The 2S1 (36 ms): 8 100 steps, 13 400 residuals (1.0 us each, 38 %), 1 700
+Jacobians (2.8 us, 13 %), about half in IDAS itself and its QR factorisations and
+solves; the walking beam takes 9 400 steps, the air 3S2 7 900.
 
 Tried, with the base-case summary required to stay the same to the bit (IDAS's
 path is chaotic at the rounding level: any change of the arithmetic moved the
