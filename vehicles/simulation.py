@@ -36,7 +36,7 @@ from dynapave.errors import ScenarioError, SolverError
 from dynapave.parameters import Parameter
 from dynapave.units import MPH, to_si
 
-from . import compiled
+from . import compiled, compiled_store
 from .assembly import FORCE_SCALE
 from .library import AxleGeometry, AxleGeometryJacobian, Vehicle
 from .result import SimulationResult
@@ -192,8 +192,11 @@ class Simulator:
         jit_opts = compiled.jit_options() if self.jit else {}
         opts.update(jit_opts)
         grid = list(self.distance)
-        with compiled.building():
-            self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
+        if self.jit:  # built once per machine, then deserialised (vehicles.compiled_store)
+            self._integrator = compiled_store.integrator("vehicle", dae, grid, opts)
+        else:
+            with compiled.building():
+                self._integrator = ca.integrator("vehicle", "idas", dae, grid[0], grid, opts)
         self._dae, self._opts = dae, opts
         # static equilibrium: Newton on (q, lambda) with the road under the tires at s0
         r0, _ = self.road.inputs(self.distance[0] - offsets, footprints, V, scales)
@@ -229,8 +232,11 @@ class Simulator:
         xs = ca.MX.sym("xs", nx)
         ss = ca.MX.sym("ss")
         rs, rds = self.road.inputs(ss - offsets, footprints, V, scales)
-        with compiled.building():
-            f_out = ca.Function("tire_out", [xs, ss, P], [m.f_tire(xs, pv, rs, rds)], jit_opts)
+        tire_out = m.f_tire(xs, pv, rs, rds)
+        if self.jit:
+            f_out = compiled_store.function("tire_out", [xs, ss, P], [tire_out], jit_opts)
+        else:
+            f_out = ca.Function("tire_out", [xs, ss, P], [tire_out])
         n_out = len(grid)
         F = f_out.map(n_out)(X, ca.DM(self.distance).T, ca.repmat(P, 1, n_out))
         self.function = ca.Function("tire_forces", [P], [F], ["p"], ["tire_force"])
