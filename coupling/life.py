@@ -152,9 +152,42 @@ def damage_per_pass(
     fatigue law (:func:`pavement.damage.damage_per_repetition`), averaged by
     :func:`pass_average`.
     """
+    if str(law).lower() == "mepdg":
+        per_repetition = mepdg_per_repetition(traffic_stress, thermal_stress, modulus_of_rupture)
+        return pass_average(per_repetition, shares)
     ratio = combined_stress_ratio(traffic_stress, thermal_stress, modulus_of_rupture)
     per_repetition = np.asarray(damage.damage_per_repetition(ratio, law=law))
     return pass_average(per_repetition, shares)
+
+
+def mepdg_per_repetition(traffic_stress, thermal_stress, modulus_of_rupture: float):
+    """The MEPDG damage of one repetition (..., n_levels, n_slabs, n_nodes) of
+    :func:`combined_stress_ratio`'s stress ratios, the same numbers as
+    :func:`pavement.damage.damage_per_repetition` gives, computed one gradient level and
+    leading index at a time in place (a block that stays in the processor's cache)."""
+    traffic = np.asarray(traffic_stress, float)
+    thermal = np.asarray(thermal_stress, float)
+    if np.isnan(traffic).any() or np.isnan(thermal).any():
+        raise ValueError("stress_ratio: contains NaN")
+    n_levels, tail = thermal.shape[0], traffic.shape[-2:]
+    if tail[0] > 1 and same_slabs(traffic):  # the moving constant load: once, repeated
+        one = mepdg_per_repetition(traffic[..., :1, :], thermal, modulus_of_rupture)
+        return np.repeat(one, tail[0], axis=-2)
+    out = np.empty((*traffic.shape[:-2], n_levels, *tail))
+    blocks, peaks = out.reshape(-1, n_levels, *tail), traffic.reshape(-1, *tail)
+    for i in range(peaks.shape[0]):
+        for level in range(n_levels):
+            block = blocks[i, level]
+            np.add(peaks[i], thermal[level], out=block)
+            np.divide(block, modulus_of_rupture, out=block)
+            damage.mepdg_damage_in_place(block)
+    return out
+
+
+def same_slabs(stress: np.ndarray) -> bool:
+    """Whether every slab's row (axis -2) of ``stress`` equals the first's."""
+    first = stress[..., :1, :]
+    return bool(np.array_equal(stress[..., 1:2, :], first) and np.all(stress == first))
 
 
 def damage_per_pass_vjp(

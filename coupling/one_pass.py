@@ -223,10 +223,15 @@ class PassOperator:
 
     u: np.ndarray
     influence: np.ndarray  # (n_axles, n_u, n_nodes), per N of axle load
-    slope: np.ndarray  # (n_axles, n_u, n_nodes): d influence / d position (per N per m)
+    #: d influence / d position (n_axles, n_u, n_nodes), per N per m, when given; None:
+    #: :attr:`slope` interpolates it from :attr:`slope_source` on first use
+    given_slope: np.ndarray | None = None
     #: repetition groups as (start, stop) axle index ranges (consecutive axles), or None:
     #: then the whole vehicle is one repetition and the maxima have no group axis
     groups: tuple[tuple[int, int], ...] | None = None
+    #: what :attr:`slope` is computed from when not given: ``(positions, tables,
+    #: offsets, sign)``, the arguments of :meth:`build` and the fibre's sign
+    slope_source: tuple | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def build(cls, positions, influences, offsets, spacing: float, groups=None) -> PassOperator:
@@ -235,23 +240,45 @@ class PassOperator:
         repetition groups (:func:`coupling.repetitions.repetition_groups`)."""
         positions = np.asarray(positions, float)
         offsets = np.asarray(offsets, float)
-        lo, hi = positions[0], positions[-1] + offsets.max()
-        n_u = int(np.ceil((hi - lo) / spacing)) + 1
-        u = lo + np.arange(n_u) * spacing
-        out = np.empty((len(offsets), n_u, np.asarray(influences[0]).shape[1]))
-        slope = np.empty_like(out)
-        for j, (off, infl) in enumerate(zip(offsets, influences, strict=True)):
-            _interp_rows(positions, np.asarray(infl, float), u - off, out[j], slope[j])
-        return cls(u=u, influence=out, slope=slope, groups=_as_ranges(groups))
+        tables = tuple(np.asarray(infl, float) for infl in influences)
+        u = _steer_grid(positions, offsets, spacing)
+        # zeros where the axle is off the modelled slabs (calloc: those pages stay
+        # untouched), the interpolation written on the rows where it is on them
+        out = np.zeros((len(offsets), u.size, tables[0].shape[1]))
+        for j, (off, table) in enumerate(zip(offsets, tables, strict=True)):
+            _interp_inside(positions, table, u - off, out[j])
+        source = (positions, tables, offsets, 1.0)
+        return cls(u=u, influence=out, groups=_as_ranges(groups), slope_source=source)
+
+    @functools.cached_property
+    def slope(self) -> np.ndarray:
+        """d influence / d position (n_axles, n_u, n_nodes), per N per m: the slope of the
+        linear interpolation of the influence tables (zero where the axle is off the
+        slabs), computed on first use (only the gradient needs it)."""
+        if self.given_slope is not None:
+            return self.given_slope
+        if self.slope_source is None:
+            raise ValueError("PassOperator without a slope: give given_slope or build it")
+        positions, tables, offsets, sign = self.slope_source
+        slope = np.zeros_like(self.influence)
+        for j, (off, table) in enumerate(zip(offsets, tables, strict=True)):
+            _interp_rows(positions, table, self.u - off, np.empty_like(slope[j]), slope[j])
+        return -slope if sign < 0 else slope
 
     def negated(self) -> PassOperator:
         """The operator of the opposite fibre: for a Kirchhoff plate under load the top
         fibre's stress is minus the bottom fibre's (the top-down criterion)."""
-        return PassOperator(self.u, -self.influence, -self.slope, self.groups)
+        if self.given_slope is not None or self.slope_source is None:
+            return PassOperator(self.u, -self.influence, -self.slope, self.groups)
+        positions, tables, offsets, sign = self.slope_source
+        source = (positions, tables, offsets, -sign)
+        return PassOperator(self.u, -self.influence, None, self.groups, source)
 
     def with_groups(self, groups) -> PassOperator:
         """The same operator counting repetitions by ``groups`` (None: by vehicle)."""
-        return PassOperator(self.u, self.influence, self.slope, _as_ranges(groups))
+        return PassOperator(
+            self.u, self.influence, self.given_slope, _as_ranges(groups), self.slope_source
+        )
 
     def response(self, forces: AxleForces, joint: float) -> np.ndarray:
         """Response history R(u, n) (eq. 6) for the slab whose approach joint is ``joint``."""
@@ -387,6 +414,36 @@ def _as_ranges(groups):
     if groups is None:
         return None
     return tuple((int(a), int(b)) for a, b in groups)
+
+
+def _steer_grid(positions: np.ndarray, offsets: np.ndarray, spacing: float) -> np.ndarray:
+    """The steer positions ``u`` of a pass (m from the approach joint): from the first
+    influence position until the last axle has passed the last one, step ``spacing``."""
+    lo, hi = positions[0], positions[-1] + offsets.max()
+    n_u = int(np.ceil((hi - lo) / spacing)) + 1
+    return lo + np.arange(n_u) * spacing
+
+
+def _interp_inside(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out: np.ndarray):
+    """:func:`_interp_rows`'s values written into ``out`` (zero-filled, (len(xq),
+    n_columns)) on the rows where ``xq`` lies within ``x`` only, the same arithmetic
+    (``xq`` increasing: those rows are one run)."""
+    rows = np.flatnonzero((xq >= x[0]) & (xq <= x[-1]))
+    if rows.size == 0:
+        return out
+    a, b = rows[0], rows[-1] + 1
+    if b - a != rows.size:  # not one run (xq not increasing): the general form
+        _interp_rows(x, table, xq, out, np.empty_like(out))
+        return out
+    q = xq[a:b]
+    idx = np.clip(np.searchsorted(x, q, side="right") - 1, 0, x.size - 2)
+    dx = x[idx + 1] - x[idx]
+    w = (q - x[idx]) / dx
+    below, above = table[idx], table[idx + 1]
+    below *= (1.0 - w)[:, None]
+    above *= w[:, None]
+    np.add(below, above, out=out[a:b])
+    return out
 
 
 def _interp_rows(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out=None, slope=None):

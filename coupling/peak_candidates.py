@@ -169,8 +169,14 @@ class PeakCandidates:
         them from the full pass."""
         high = np.empty((len(self.groups), len(slabs), self.groups[0].upper.start.size))
         low = np.empty_like(high)
+        previous = None
         for s, k in enumerate(slabs):
             f = forces.at_steer(joints[k] + operator.u)
+            if previous is not None and np.array_equal(f, previous):
+                high[:, s], low[:, s] = high[:, s - 1], low[:, s - 1]  # the same forces
+                progress.advance(f"slab {s + 1} of {len(slabs)}", len(self.groups))
+                continue
+            previous = f
             if not self.covers(f):
                 raise ValueError("forces outside the bounds the candidate positions were built for")
             for g, group in enumerate(self.groups):

@@ -7,7 +7,7 @@ at the fault levels, the slab's influence functions and thermal stresses.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +29,13 @@ class Influences:
     positions: np.ndarray
     by_axle: list[np.ndarray]
     thermal_unit: np.ndarray
+
+
+def read_only(array) -> np.ndarray:
+    """``array`` as a float array that cannot be written (shared between pipelines)."""
+    out = np.asarray(array, float)
+    out.flags.writeable = False
+    return out
 
 
 def measured_profile(scenario):
@@ -57,6 +64,9 @@ def measured_profile(scenario):
 @dataclass
 class Case:
     scenario: object
+    #: influence tables and thermal responses already read in this process, by tire set
+    #: and component (a fleet's trucks at several loads and wander points share tire sets)
+    read: dict = field(default_factory=dict, repr=False, compare=False)
 
     @classmethod
     def from_scenario(cls, scenario) -> Case:
@@ -290,9 +300,13 @@ class Case:
         by_axle = []
         path = self.pavement.wheel_path_offset if wheel_path is None else wheel_path
         for j, tire_set in enumerate(self.tire_sets(vehicle, path)):
+            if (tire_set, comp) in self.read:
+                cache[tire_set] = self.read[tire_set, comp]
             if tire_set not in cache:
                 try:
-                    cache[tire_set] = pavement_model.influence(tire_set, positions, comp)
+                    cache[tire_set] = self.read[tire_set, comp] = read_only(
+                        pavement_model.influence(tire_set, positions, comp)
+                    )
                 except ScenarioError as err:  # name the scenario keys that set the patches
                     group = vehicle.model.tire_groups[j]
                     raise ScenarioError(
@@ -301,7 +315,9 @@ class Case:
                         "pavement.wheel_path_offset, traffic.wander_*, pavement.lane_width)"
                     ) from err
             by_axle.append(cache[tire_set])
-        unit = self.thermal_form_factor * pavement_model.state_response(1.0, comp)
+        if ("thermal", comp) not in self.read:
+            self.read["thermal", comp] = read_only(pavement_model.state_response(1.0, comp))
+        unit = self.thermal_form_factor * self.read["thermal", comp]
         influences = Influences(positions, by_axle, unit)
         return influences, self.thermal_stress(unit), pavement_model.nodes()
 

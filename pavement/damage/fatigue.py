@@ -44,6 +44,8 @@ __all__ = [
     "allowable_repetitions",
     "damage_per_repetition",
     "damage_per_repetition_slope",
+    "mepdg_damage_in_place",
+    "mepdg_zero_below",
     "miner_damage",
     "cumulative_miner_damage",
     "miner_sum",
@@ -113,17 +115,7 @@ def damage_per_repetition(
             safe = casadi.if_else(positive, sr, 1.0)
             value = ns.exp(-_LN10 * (C1 * safe ** (-C2) + offset))
             return casadi.if_else(positive, value, 0.0)
-        # in place, the same operations as written above: fewer fresh arrays (the
-        # law is evaluated for every node, slab and gradient bin of every pass)
-        positive = sr > 0
-        x = np.where(positive, sr, 1.0)
-        np.power(x, -C2, out=x)
-        x *= C1
-        x += offset
-        x *= -_LN10
-        np.exp(x, out=x)
-        np.copyto(x, 0.0, where=~positive)
-        return x
+        return mepdg_damage_in_place(np.array(sr, dtype=float), C1=C1, C2=C2, offset=offset)
     # PCA (1984), three ranges; each branch evaluated on a clamped argument so
     # that neither numpy nor CasADi sees a negative base or an overflow.
     if is_casadi(sr):
@@ -141,6 +133,35 @@ def damage_per_repetition(
     upper = np.exp(-_LN10 * (_PCA_A - _PCA_B * hi))
     middle = ((mid - _PCA_D) / _PCA_C) ** _PCA_E
     return np.where(sr >= _PCA_UPPER, upper, np.where(sr > _PCA_ENDURANCE, middle, 0.0))
+
+
+def mepdg_zero_below(C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0) -> float:
+    """A stress ratio at and below which the MEPDG damage ``10^-(C1 SR^-C2 + offset)`` is
+    exactly 0.0 in double precision: there the exponent is at most -1000 (``exp``
+    underflows to zero below -745). 0.0 when the coefficients are not positive scalars."""
+    if np.ndim(C1) or np.ndim(C2) or np.ndim(offset) or not (C1 > 0 and C2 > 0):
+        return 0.0
+    need = 1000.0 / _LN10 - offset
+    return float((C1 / need) ** (1.0 / C2)) if need > 0 else 0.0
+
+
+def mepdg_damage_in_place(sr: np.ndarray, *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0):
+    """The MEPDG branch of :func:`damage_per_repetition` for a float array ``sr``, written
+    into ``sr`` itself and returned: the same numbers. Stress ratios at or below
+    :func:`mepdg_zero_below` (no tension, or a damage that underflows to 0.0) are set to
+    0.0 without evaluating the law (``exp`` of a huge negative number is many times slower
+    than of a moderate one); the others go through the same operations in the same
+    order."""
+    dead = ~np.greater(sr, mepdg_zero_below(C1, C2, offset))
+    np.copyto(sr, 1.0, where=dead)
+    np.power(sr, -C2, out=sr)
+    sr *= C1
+    if np.ndim(offset) or offset != 0.0:  # x + 0.0 is x for the positive x here
+        sr += offset
+    sr *= -_LN10
+    np.exp(sr, out=sr)
+    np.copyto(sr, 0.0, where=dead)
+    return sr
 
 
 def damage_per_repetition_slope(
