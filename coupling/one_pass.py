@@ -232,6 +232,9 @@ class PassOperator:
     #: what :attr:`slope` is computed from when not given: ``(positions, tables,
     #: offsets, sign)``, the arguments of :meth:`build` and the fibre's sign
     slope_source: tuple | None = field(default=None, repr=False, compare=False)
+    #: per axle the rows ``(start, stop)`` of ``u`` outside which its influence is zero
+    #: (the axle off the modelled slabs); None: not known, every row may load
+    loaded_rows: tuple[tuple[int, int], ...] | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def build(cls, positions, influences, offsets, spacing: float, groups=None) -> PassOperator:
@@ -245,10 +248,24 @@ class PassOperator:
         # zeros where the axle is off the modelled slabs (calloc: those pages stay
         # untouched), the interpolation written on the rows where it is on them
         out = np.zeros((len(offsets), u.size, tables[0].shape[1]))
-        for j, (off, table) in enumerate(zip(offsets, tables, strict=True)):
+        rows = tuple(
             _interp_inside(positions, table, u - off, out[j])
+            for j, (off, table) in enumerate(zip(offsets, tables, strict=True))
+        )
         source = (positions, tables, offsets, 1.0)
-        return cls(u=u, influence=out, groups=_as_ranges(groups), slope_source=source)
+        return cls(
+            u=u, influence=out, groups=_as_ranges(groups), slope_source=source, loaded_rows=rows
+        )
+
+    def rows_loaded(self, axles: slice) -> tuple[int, int]:
+        """The rows ``(start, stop)`` of ``u`` outside which the influence of every axle
+        of ``axles`` is zero (all rows when not known)."""
+        if self.loaded_rows is None:
+            return 0, self.u.size
+        spans = [r for r in self.loaded_rows[axles] if r[1] > r[0]]
+        if not spans:
+            return 0, 0
+        return min(a for a, _ in spans), max(b for _, b in spans)
 
     @functools.cached_property
     def slope(self) -> np.ndarray:
@@ -272,12 +289,17 @@ class PassOperator:
             return PassOperator(self.u, -self.influence, -self.slope, self.groups)
         positions, tables, offsets, sign = self.slope_source
         source = (positions, tables, offsets, -sign)
-        return PassOperator(self.u, -self.influence, None, self.groups, source)
+        return PassOperator(self.u, -self.influence, None, self.groups, source, self.loaded_rows)
 
     def with_groups(self, groups) -> PassOperator:
         """The same operator counting repetitions by ``groups`` (None: by vehicle)."""
         return PassOperator(
-            self.u, self.influence, self.given_slope, _as_ranges(groups), self.slope_source
+            self.u,
+            self.influence,
+            self.given_slope,
+            _as_ranges(groups),
+            self.slope_source,
+            self.loaded_rows,
         )
 
     def response(self, forces: AxleForces, joint: float) -> np.ndarray:
@@ -427,14 +449,14 @@ def _steer_grid(positions: np.ndarray, offsets: np.ndarray, spacing: float) -> n
 def _interp_inside(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out: np.ndarray):
     """:func:`_interp_rows`'s values written into ``out`` (zero-filled, (len(xq),
     n_columns)) on the rows where ``xq`` lies within ``x`` only, the same arithmetic
-    (``xq`` increasing: those rows are one run)."""
+    (``xq`` increasing: those rows are one run). Returns those rows ``(start, stop)``."""
     rows = np.flatnonzero((xq >= x[0]) & (xq <= x[-1]))
     if rows.size == 0:
-        return out
-    a, b = rows[0], rows[-1] + 1
+        return 0, 0
+    a, b = int(rows[0]), int(rows[-1]) + 1
     if b - a != rows.size:  # not one run (xq not increasing): the general form
         _interp_rows(x, table, xq, out, np.empty_like(out))
-        return out
+        return 0, xq.size
     q = xq[a:b]
     idx = np.clip(np.searchsorted(x, q, side="right") - 1, 0, x.size - 2)
     dx = x[idx + 1] - x[idx]
@@ -443,7 +465,7 @@ def _interp_inside(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out: np.nda
     below *= (1.0 - w)[:, None]
     above *= w[:, None]
     np.add(below, above, out=out[a:b])
-    return out
+    return a, b
 
 
 def _interp_rows(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out=None, slope=None):

@@ -24,6 +24,7 @@ Forces outside the bounds (a history the candidates were not built for) are refu
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,6 +74,67 @@ class NodePositions:
             r += f[j][self.position] * self.influence[j]
         return r
 
+    @functools.cached_property
+    def blocks(self) -> tuple[SlotBlock, ...]:
+        """The positions laid out slot by slot (:class:`SlotBlock`): nodes with about
+        the same number of positions together, so the extreme over a node's positions is
+        an elementwise reduction over the slots."""
+        counts = np.diff(np.append(self.start, self.position.size))
+        width = np.searchsorted(SLOT_WIDTHS, counts)  # index of the block width
+        if np.any(width >= SLOT_WIDTHS.size):
+            width = np.minimum(width, SLOT_WIDTHS.size - 1)
+        out = []
+        for w in np.unique(width):
+            nodes = np.flatnonzero(width == w)
+            slots = max(int(SLOT_WIDTHS[w]), int(counts[nodes].max()))
+            # the slots beyond a node's own positions repeat its last one
+            k = np.minimum(np.arange(slots)[:, None], counts[nodes][None, :] - 1)
+            index = self.start[nodes][None, :] + k  # (slots, nodes) into the flat runs
+            out.append(
+                SlotBlock(
+                    nodes,
+                    np.ascontiguousarray(self.position[index].ravel()),
+                    np.ascontiguousarray(self.influence[:, index]),
+                )
+            )
+        return tuple(out)
+
+    def extreme(self, f: np.ndarray, reduce) -> np.ndarray:
+        """Each node's extreme (``reduce``: ``np.maximum`` or ``np.minimum``) of the
+        response at its positions for the forces ``f`` (n_group_axles, n_rows, n_u) of
+        several passes at once: (n_rows, n_nodes), the numbers of :meth:`response` and a
+        segment reduction over each node's positions (same products, same sums, the
+        positions in the same order; a repeated last position changes no extreme)."""
+        out = np.empty((f.shape[1], self.start.size))
+        for block in self.blocks:
+            r = block.response(f)
+            out[:, block.nodes] = r[:, 0] if r.shape[1] == 1 else reduce.reduce(r, axis=1)
+        return out
+
+
+#: the numbers of positions per node the slot blocks are padded to (about 25 % apart)
+SLOT_WIDTHS = np.array([1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 19, 24, 30, 38, 48, 60, 75, 94, 118])
+
+
+@dataclass(frozen=True)
+class SlotBlock:
+    """Nodes ``nodes`` (m,) whose positions fill ``slots`` slots: ``position`` (slots * m,
+    slot-major) indices into ``u``, ``influence`` (n_group_axles, slots, m) per N."""
+
+    nodes: np.ndarray
+    position: np.ndarray
+    influence: np.ndarray
+
+    def response(self, f: np.ndarray) -> np.ndarray:
+        """(n_rows, slots, m): the response at the block's positions for the forces ``f``
+        (n_group_axles, n_rows, n_u), summed axle by axle."""
+        shape = (f.shape[1], *self.influence.shape[1:])
+        g = np.take(f, self.position, axis=2).reshape(f.shape[0], *shape)
+        r = np.multiply(g[0], self.influence[0], out=g[0])
+        for j in range(1, f.shape[0]):
+            r += np.multiply(g[j], self.influence[j], out=g[j])
+        return r
+
 
 @dataclass(frozen=True)
 class GroupCandidates:
@@ -83,10 +145,12 @@ class GroupCandidates:
     lower: NodePositions
 
 
-def _positions(keep: np.ndarray, influence: np.ndarray) -> NodePositions:
-    position, node = np.nonzero(keep)
+def _positions(keep: np.ndarray, influence: np.ndarray, rows: np.ndarray) -> NodePositions:
+    """The kept positions of ``keep`` (len(rows), n_nodes), over the rows ``rows``
+    (increasing indices into ``u``) of the group's ``influence`` (n, n_u, n_nodes)."""
+    local, node = np.nonzero(keep)
     order = np.argsort(node, kind="stable")  # node-major: by node, then position
-    position, node = position[order], node[order]
+    position, node = rows[local[order]], node[order]
     values = influence[:, position, node]
     # one unloaded position (exactly zero response) stands for all of a node's
     zero = np.flatnonzero(np.all(values == 0.0, axis=0))
@@ -102,12 +166,18 @@ def _positions(keep: np.ndarray, influence: np.ndarray) -> NodePositions:
     return NodePositions(position, start, np.ascontiguousarray(values))
 
 
-def _group(influence: np.ndarray, lo: np.ndarray, hi: np.ndarray, axles: slice):
-    """Kept positions of one group from its axles' ``influence`` (n, n_u, n_nodes)."""
+def _group(influence: np.ndarray, lo: np.ndarray, hi: np.ndarray, axles: slice, span):
+    """Kept positions of one group from its axles' ``influence`` (n, n_u, n_nodes), zero
+    outside the rows ``span = (start, stop)``: the bounds are formed on those rows only,
+    the rows outside (zero response) stand for themselves by one of them."""
+    n_u = influence.shape[1]
+    a0, b0 = span if span[1] > span[0] else (0, n_u)
+    outside = a0 > 0 or b0 < n_u  # rows where no axle of the group loads the slabs
     upper = lower = size = None
     for j in range(influence.shape[0]):
-        a = lo[j][:, None] * influence[j]
-        b = hi[j][:, None] * influence[j]
+        infl = influence[j, a0:b0]
+        a = lo[j, a0:b0][:, None] * infl
+        b = hi[j, a0:b0][:, None] * infl
         up = np.maximum(a, b)
         down = np.minimum(a, b, out=a)
         if influence.shape[0] > 1:  # the size of the axle's term, max(|a|, |b|)
@@ -119,11 +189,22 @@ def _group(influence: np.ndarray, lo: np.ndarray, hi: np.ndarray, axles: slice):
         largest = np.maximum(upper.max(axis=0), -lower.min(axis=0))
     else:
         largest = size.max(axis=0)
+    highest_low, lowest_high = lower.max(axis=0), upper.min(axis=0)
+    if outside:  # the zero rows take part in the extremes of the bounds
+        largest = np.maximum(largest, 0.0)
+        highest_low, lowest_high = np.maximum(highest_low, 0.0), np.minimum(lowest_high, 0.0)
     margin = MARGIN * largest
-    keep_upper = upper >= lower.max(axis=0) - margin
-    keep_lower = lower <= upper.min(axis=0) + margin
+    keep_upper = upper >= highest_low - margin
+    keep_lower = lower <= lowest_high + margin
+    rows = np.arange(a0, b0)
+    if outside:  # one zero row, kept where zero passes the test
+        extra = 0 if a0 > 0 else b0
+        at = 0 if a0 > 0 else b0 - a0
+        rows = np.insert(rows, at, extra)
+        keep_upper = np.insert(keep_upper, at, 0.0 >= highest_low - margin, axis=0)
+        keep_lower = np.insert(keep_lower, at, 0.0 <= lowest_high + margin, axis=0)
     return GroupCandidates(
-        axles, _positions(keep_upper, influence), _positions(keep_lower, influence)
+        axles, _positions(keep_upper, influence, rows), _positions(keep_lower, influence, rows)
     )
 
 
@@ -144,7 +225,14 @@ class PeakCandidates:
         lo, hi = np.asarray(lo, float), np.asarray(hi, float)
         ranges = [(0, lo.size)] if operator.groups is None else operator.groups
         groups = tuple(
-            _group(operator.influence[a:b], lo[a:b], hi[a:b], slice(a, b)) for a, b in ranges
+            _group(
+                operator.influence[a:b],
+                lo[a:b],
+                hi[a:b],
+                slice(a, b),
+                operator.rows_loaded(slice(a, b)),
+            )
+            for a, b in ranges
         )
         return cls(lo, hi, groups, operator.groups is not None, operator.u.size)
 
@@ -159,32 +247,36 @@ class PeakCandidates:
         )
 
     def covers(self, f: np.ndarray) -> bool:
-        """Whether the forces ``f`` (n_axles, n_u) of a slab's pass lie within the bounds."""
-        return bool(np.all(f >= self.lo) and np.all(f <= self.hi))
+        """Whether the forces ``f`` (n_axles, n_u) of a slab's pass, or (n_axles, n_slabs,
+        n_u) of several, lie within the bounds."""
+        lo, hi = (self.lo, self.hi) if f.ndim == 2 else (self.lo[:, None], self.hi[:, None])
+        return bool(np.all(f >= lo) and np.all(f <= hi))
 
     def extremes(self, operator: PassOperator, forces: AxleForces, joints, slabs):
         """``(bottom, top)``: each node's pass maximum of the response and of its negative
         for each slab passed, per repetition group (n_groups, n_slabs, n_nodes; without
         groups (n_slabs, n_nodes)), as :func:`coupling.mode_pair.pass_extremes` gives
         them from the full pass."""
-        high = np.empty((len(self.groups), len(slabs), self.groups[0].upper.start.size))
+        slabs = np.asarray(slabs)
+        n_u = operator.u.size
+        s = (np.asarray(joints, float)[slabs][:, None] + operator.u).ravel()
+        f = forces.at_steer(s).reshape(-1, slabs.size, n_u)  # (n_axles, n_slabs, n_u)
+        # a slab whose forces equal the previous slab's (the moving constant load) has
+        # its numbers: each distinct run of slabs is evaluated once
+        fresh = np.ones(slabs.size, bool)
+        fresh[1:] = np.any(f[:, 1:] != f[:, :-1], axis=(0, 2))
+        run = np.cumsum(fresh) - 1  # the evaluated slab standing for each slab
+        f = f[:, fresh]
+        if not self.covers(f.reshape(f.shape[0], -1, n_u)):
+            raise ValueError("forces outside the bounds the candidate positions were built for")
+        high = np.empty((len(self.groups), slabs.size, self.groups[0].upper.start.size))
         low = np.empty_like(high)
-        previous = None
-        for s, k in enumerate(slabs):
-            f = forces.at_steer(joints[k] + operator.u)
-            if previous is not None and np.array_equal(f, previous):
-                high[:, s], low[:, s] = high[:, s - 1], low[:, s - 1]  # the same forces
-                progress.advance(f"slab {s + 1} of {len(slabs)}", len(self.groups))
-                continue
-            previous = f
-            if not self.covers(f):
-                raise ValueError("forces outside the bounds the candidate positions were built for")
-            for g, group in enumerate(self.groups):
-                fg = f[group.axles]
-                high[g, s] = np.maximum.reduceat(group.upper.response(fg), group.upper.start)
-                low[g, s] = np.minimum.reduceat(group.lower.response(fg), group.lower.start)
-                low[g, s] *= -1.0
-                progress.advance(f"slab {s + 1} of {len(slabs)}")
+        for g, group in enumerate(self.groups):
+            fg = f[group.axles]
+            high[g] = group.upper.extreme(fg, np.maximum)[run]
+            low[g] = group.lower.extreme(fg, np.minimum)[run]
+            low[g] *= -1.0
+            progress.advance(f"slab {slabs.size} of {slabs.size}", slabs.size)  # all at once
         if not self.grouped:
             return high[0], low[0]
         return high, low
