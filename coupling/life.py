@@ -175,12 +175,13 @@ def mepdg_per_repetition(traffic_stress, thermal_stress, modulus_of_rupture: flo
         return np.repeat(one, tail[0], axis=-2)
     out = np.empty((*traffic.shape[:-2], n_levels, *tail))
     blocks, peaks = out.reshape(-1, n_levels, *tail), traffic.reshape(-1, *tail)
+    zero_below, mask = damage.mepdg_zero_below(), np.empty(tail, bool)
     for i in range(peaks.shape[0]):
         for level in range(n_levels):
             block = blocks[i, level]
             np.add(peaks[i], thermal[level], out=block)
             np.divide(block, modulus_of_rupture, out=block)
-            damage.mepdg_damage_in_place(block)
+            damage.mepdg_damage_in_place(block, zero_below=zero_below, mask=mask)
     return out
 
 

@@ -461,11 +461,17 @@ def _interp_inside(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out: np.nda
     idx = np.clip(np.searchsorted(x, q, side="right") - 1, 0, x.size - 2)
     dx = x[idx + 1] - x[idx]
     w = (q - x[idx]) / dx
-    below, above = table[idx], table[idx + 1]
-    below *= (1.0 - w)[:, None]
-    above *= w[:, None]
-    np.add(below, above, out=out[a:b])
+    for c in range(0, b - a, INTERP_ROWS):  # a few rows at a time: in the cache
+        i, wc = idx[c : c + INTERP_ROWS], w[c : c + INTERP_ROWS, None]
+        below, above = table[i], table[i + 1]
+        below *= 1.0 - wc
+        above *= wc
+        np.add(below, above, out=out[a + c : a + c + i.size])
     return a, b
+
+
+#: rows interpolated at a time by :func:`_interp_inside` (16 rows of 3534 nodes: 450 kB)
+INTERP_ROWS = 16
 
 
 def _interp_rows(x: np.ndarray, table: np.ndarray, xq: np.ndarray, out=None, slope=None):

@@ -137,31 +137,47 @@ def damage_per_repetition(
 
 def mepdg_zero_below(C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0) -> float:
     """A stress ratio at and below which the MEPDG damage ``10^-(C1 SR^-C2 + offset)`` is
-    exactly 0.0 in double precision: there the exponent is at most -1000 (``exp``
+    exactly 0.0 in double precision: there the exponent is at most -800 (``exp``
     underflows to zero below -745). 0.0 when the coefficients are not positive scalars."""
     if np.ndim(C1) or np.ndim(C2) or np.ndim(offset) or not (C1 > 0 and C2 > 0):
         return 0.0
-    need = 1000.0 / _LN10 - offset
+    need = 800.0 / _LN10 - offset
     return float((C1 / need) ** (1.0 / C2)) if need > 0 else 0.0
 
 
-def mepdg_damage_in_place(sr: np.ndarray, *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0):
+def mepdg_damage_in_place(
+    sr: np.ndarray, *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0, zero_below=None, mask=None
+):
     """The MEPDG branch of :func:`damage_per_repetition` for a float array ``sr``, written
     into ``sr`` itself and returned: the same numbers. Stress ratios at or below
-    :func:`mepdg_zero_below` (no tension, or a damage that underflows to 0.0) are set to
-    0.0 without evaluating the law (``exp`` of a huge negative number is many times slower
-    than of a moderate one); the others go through the same operations in the same
-    order."""
-    dead = ~np.greater(sr, mepdg_zero_below(C1, C2, offset))
+    ``zero_below`` (default :func:`mepdg_zero_below`: no tension, or a damage that
+    underflows to 0.0) are set to 0.0 without evaluating the law (``exp`` of a huge
+    negative number is many times slower than of a moderate one); the others go through
+    the same operations in the same order. ``mask``: a boolean array shaped like ``sr``
+    to work in (optional)."""
+    if zero_below is None:
+        zero_below = mepdg_zero_below(C1, C2, offset)
+    if mask is None or np.ndim(sr) == 0:
+        dead = ~np.greater(sr, zero_below)
+    else:
+        dead = np.greater(sr, zero_below, out=mask)
+        np.logical_not(dead, out=dead)
     np.copyto(sr, 1.0, where=dead)
     np.power(sr, -C2, out=sr)
-    sr *= C1
-    if np.ndim(offset) or offset != 0.0:  # x + 0.0 is x for the positive x here
-        sr += offset
-    sr *= -_LN10
+    if np.ndim(C1) == 0 and np.ndim(offset) == 0 and offset == 0.0 and _power_of_two(C1):
+        sr *= C1 * -_LN10  # exact: x C1 is exact, so (x C1)(-ln10) = x (C1 (-ln10))
+    else:
+        sr *= C1
+        if np.ndim(offset) or offset != 0.0:  # x + 0.0 is x for the positive x here
+            sr += offset
+        sr *= -_LN10
     np.exp(sr, out=sr)
     np.copyto(sr, 0.0, where=dead)
     return sr
+
+
+def _power_of_two(x) -> bool:
+    return x > 0 and math.isfinite(x) and math.frexp(x)[0] == 0.5
 
 
 def damage_per_repetition_slope(
