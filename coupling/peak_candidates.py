@@ -169,15 +169,42 @@ def _positions(keep: np.ndarray, influence: np.ndarray, rows: np.ndarray) -> Nod
 def _group(influence: np.ndarray, lo: np.ndarray, hi: np.ndarray, axles: slice, span):
     """Kept positions of one group from its axles' ``influence`` (n, n_u, n_nodes), zero
     outside the rows ``span = (start, stop)``: the bounds are formed on those rows only,
-    the rows outside (zero response) stand for themselves by one of them."""
-    n_u = influence.shape[1]
+    the rows outside (zero response) stand for themselves by one of them. A few nodes at
+    a time (each node's test is its own: the block's arrays stay in the cache)."""
+    n_u, n_nodes = influence.shape[1:]
     a0, b0 = span if span[1] > span[0] else (0, n_u)
     outside = a0 > 0 or b0 < n_u  # rows where no axle of the group loads the slabs
+    keep_upper = np.empty((b0 - a0, n_nodes), bool)
+    keep_lower = np.empty_like(keep_upper)
+    zero_upper, zero_lower = np.empty(n_nodes, bool), np.empty(n_nodes, bool)
+    for c0 in range(0, n_nodes, BOUND_NODES):
+        c = slice(c0, c0 + BOUND_NODES)
+        _bound_test(influence[:, a0:b0, c], lo[:, a0:b0], hi[:, a0:b0], outside,
+                    keep_upper[:, c], keep_lower[:, c], zero_upper[c], zero_lower[c])  # fmt: skip
+    rows = np.arange(a0, b0)
+    if outside:  # one zero row, kept where zero passes the test
+        extra = 0 if a0 > 0 else b0
+        at = 0 if a0 > 0 else b0 - a0
+        rows = np.insert(rows, at, extra)
+        keep_upper = np.insert(keep_upper, at, zero_upper, axis=0)
+        keep_lower = np.insert(keep_lower, at, zero_lower, axis=0)
+    return GroupCandidates(
+        axles, _positions(keep_upper, influence, rows), _positions(keep_lower, influence, rows)
+    )
+
+
+#: nodes whose bounds :func:`_group` forms at a time
+BOUND_NODES = 128
+
+
+def _bound_test(influence, lo, hi, outside, keep_upper, keep_lower, zero_upper, zero_lower):
+    """The position test of a block of nodes (``influence`` (n, rows, nodes)), written
+    into the ``keep_*`` (rows, nodes) and, for a zero row, ``zero_*`` (nodes,) arrays."""
     upper = lower = size = None
     for j in range(influence.shape[0]):
-        infl = influence[j, a0:b0]
-        a = lo[j, a0:b0][:, None] * infl
-        b = hi[j, a0:b0][:, None] * infl
+        infl = influence[j]
+        a = lo[j][:, None] * infl
+        b = hi[j][:, None] * infl
         up = np.maximum(a, b)
         down = np.minimum(a, b, out=a)
         if influence.shape[0] > 1:  # the size of the axle's term, max(|a|, |b|)
@@ -194,18 +221,10 @@ def _group(influence: np.ndarray, lo: np.ndarray, hi: np.ndarray, axles: slice, 
         largest = np.maximum(largest, 0.0)
         highest_low, lowest_high = np.maximum(highest_low, 0.0), np.minimum(lowest_high, 0.0)
     margin = MARGIN * largest
-    keep_upper = upper >= highest_low - margin
-    keep_lower = lower <= lowest_high + margin
-    rows = np.arange(a0, b0)
-    if outside:  # one zero row, kept where zero passes the test
-        extra = 0 if a0 > 0 else b0
-        at = 0 if a0 > 0 else b0 - a0
-        rows = np.insert(rows, at, extra)
-        keep_upper = np.insert(keep_upper, at, 0.0 >= highest_low - margin, axis=0)
-        keep_lower = np.insert(keep_lower, at, 0.0 <= lowest_high + margin, axis=0)
-    return GroupCandidates(
-        axles, _positions(keep_upper, influence, rows), _positions(keep_lower, influence, rows)
-    )
+    np.greater_equal(upper, highest_low - margin, out=keep_upper)
+    np.less_equal(lower, lowest_high + margin, out=keep_lower)
+    np.greater_equal(0.0, highest_low - margin, out=zero_upper)
+    np.less_equal(0.0, lowest_high + margin, out=zero_lower)
 
 
 @dataclass(frozen=True)
