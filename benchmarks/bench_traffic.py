@@ -26,6 +26,32 @@ positions x nodes layout instead of the segment reduction (15 % faster alone, no
 the run); the damage law on the positive stress ratios only (the boolean gather and
 scatter cost more than the skipped powers) or on ``max(SR, 0)`` with ``0^-C2 = inf``
 (numpy's power takes a slow path at zero).
+
+With wander (45 truck-load-point pipelines; profiled with ``time.process_time``, warm
+CPU 56.5 s before, at load average 1-5): damage law 16.1 s, candidate passes 17.5 s,
+candidates' build 6.4 s, pass operators 8.9 s (half of it the slope only the gradient
+uses), influence tables read 5.0 s, truck forces 3.2 s. Kept, each the same numbers to
+the bit (the whole Dataset of this benchmark and of the base case compared byte for
+byte): the pass operator interpolates only the rows where an axle is on the modelled
+slabs (zeros elsewhere, untouched calloc pages), 16 rows at a time, and computes the
+slope on first use (``PassOperator.slope``, a cached property: 8.9 s -> 3.4 s);
+``Case`` keeps the influence tables it read, by tire set (a truck's steer axle is the
+same tire set at every load: 90 reads -> 35); the MEPDG law sets ratios at or below
+``mepdg_zero_below`` (about 0.0146: the damage underflows to 0.0 there) to zero without
+evaluating them (``exp`` of a number below -708 is 5-100 times slower than of a moderate
+one), multiplies once where ``C1`` is a power of two (exact), and runs one gradient bin
+and group at a time (``life.mepdg_per_repetition``, a block in the cache; 16.1 s ->
+12.3 s); slabs with equal forces (the moving constant load) are evaluated once, in the
+pass and in the law; the candidates' bounds are formed on the rows where the group's
+axles load the slabs only and 128 nodes at a time (6.4 s -> 2.7 s); the candidate pass
+runs all slabs at once, slot by slot (nodes of similar candidate counts in blocks padded
+by repeating their last position, so each node's extreme is an elementwise reduction:
+17.5 s -> 11.0 s). Warm CPU 56.5 s -> 40.6 s profiled, 30.3 s unprofiled (load average
+7.4). Tried and dropped: a position-major layout of the forces for the candidate pass
+(10 % faster alone); the damage law on the live nodes only (2-3 % of the nodes are dead
+in every bin and slab; the dead ratios are spread over nodes by bin); the law's blocks
+smaller than a bin (per-call overhead). Not tried: threads over the wander points (the
+two cores would halve the wall time, not the CPU time).
 """
 
 import argparse
