@@ -106,9 +106,10 @@ class NodePositions:
         segment reduction over each node's positions (same products, same sums, the
         positions in the same order; a repeated last position changes no extreme)."""
         out = np.empty((f.shape[1], self.start.size))
+        by_position = np.ascontiguousarray(f.transpose(0, 2, 1))  # (axles, n_u, n_rows)
         for block in self.blocks:
-            r = block.response(f)
-            out[:, block.nodes] = r[:, 0] if r.shape[1] == 1 else reduce.reduce(r, axis=1)
+            r = block.response(by_position)
+            out[:, block.nodes] = (r[0] if r.shape[0] == 1 else reduce.reduce(r, axis=0)).T
         return out
 
 
@@ -126,14 +127,16 @@ class SlotBlock:
     influence: np.ndarray
 
     def response(self, f: np.ndarray) -> np.ndarray:
-        """(n_rows, slots, m): the response at the block's positions for the forces ``f``
-        (n_group_axles, n_rows, n_u), summed axle by axle."""
-        shape = (f.shape[1], *self.influence.shape[1:])
-        g = np.take(f, self.position, axis=2).reshape(f.shape[0], *shape)
-        r = np.multiply(g[0], self.influence[0], out=g[0])
+        """(slots, m, n_rows): the response at the block's positions for the forces ``f``
+        laid out (n_group_axles, n_u, n_rows), summed axle by axle."""
+        shape = (*self.influence.shape[1:], f.shape[2])
+        r = np.take(f[0], self.position, axis=0)
+        r *= self.influence[0].reshape(-1, 1)
         for j in range(1, f.shape[0]):
-            r += np.multiply(g[j], self.influence[j], out=g[j])
-        return r
+            t = np.take(f[j], self.position, axis=0)
+            t *= self.influence[j].reshape(-1, 1)
+            r += t
+        return r.reshape(shape)
 
 
 @dataclass(frozen=True)
