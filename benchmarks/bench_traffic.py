@@ -46,11 +46,17 @@ pass and in the law; the candidates' bounds are formed on the rows where the gro
 axles load the slabs only and 128 nodes at a time (6.4 s -> 2.7 s); the candidate pass
 runs all slabs at once, slot by slot (nodes of similar candidate counts in blocks padded
 by repeating their last position, so each node's extreme is an elementwise reduction:
-17.5 s -> 11.0 s). Warm CPU 56.5 s -> 40.6 s profiled, 30.3 s unprofiled (load average
-7.4). Tried and dropped: a position-major layout of the forces for the candidate pass
-(10 % faster alone); the damage law on the live nodes only (2-3 % of the nodes are dead
-in every bin and slab; the dead ratios are spread over nodes by bin); the law's blocks
-smaller than a bin (per-call overhead). Not tried: threads over the wander points (the
+17.5 s -> 11.0 s; the forces laid out by position, one contiguous row per gathered
+position, another 5 %). Warm CPU 56.5 s -> 40.6 s profiled; unprofiled, the code before
+and after run one after the other (load average 3.1-3.5): 58.7 s -> 35.7 s CPU (62.4 s
+-> 36.9 s wall), a ratio of 0.61; on the quiet machine that measured 51.8 s before, that
+is about 31 s: the target is still not quite met. Tried and dropped: the damage law on
+the live nodes only (2-3 % of the nodes are dead in every bin and slab; the dead ratios
+are spread over nodes by bin); the law's blocks smaller than a bin (per-call overhead);
+gathering the forces of each fault level once and mixing them (the mix costs more than
+the gather). What is left: the law's ``power`` and ``exp`` on every live ratio (about
+5 ns each of 1.3e9), the gather at the candidates, reading the influence tables (about
+95 ms per table from the netCDF cache). Not tried: threads over the wander points (the
 two cores would halve the wall time, not the CPU time).
 """
 
