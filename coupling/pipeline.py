@@ -22,6 +22,7 @@ from coupling.fault_levels import interpolate_forces
 from coupling.measures import cracking_measures
 from coupling.mode_pair import service_life_pair
 from coupling.one_pass import AxleForces, PassOperator, aggregate_force
+from coupling.point_threads import map_points
 from coupling.regions import node_areas, region_fractions
 from coupling.repetitions import RepetitionGroups
 from coupling.run_size import STATE_ABOVE, check_memory
@@ -288,7 +289,10 @@ class Pipeline:
             # both modes from one pass: the same numbers as life.service_life per mode
             return service_life_pair(**self.life_inputs(forces_by_level, "bottom_up", k))
 
-        return [(w, lives(k)) for w, k in self.lateral_points()]
+        points = self.lateral_points()
+        # independent points on one thread per core, summed in order (the serial numbers)
+        by_point = map_points(lives, [k for _, k in points])
+        return [(w, life) for (w, _), life in zip(points, by_point, strict=True)]
 
     def evaluate(self, forces_by_level: list[AxleForces], say: Progress = lambda m: None):
         """Aggregate force, pass stresses and service life -> labelled Dataset."""
