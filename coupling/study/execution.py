@@ -14,6 +14,7 @@ import xarray as xr
 
 from coupling.scenario import Scenario
 from coupling.study.outputs import point_outputs
+from coupling.study.schedule import leaders_and_followers
 from coupling.study.spec import Study
 from coupling.study.store import PointStore, combine, local_io
 
@@ -50,6 +51,18 @@ LOCAL_CLUSTER_CONFIG = {
     "distributed.scheduler.worker-saturation": 1.0,
     # a point that kills its worker twice is recorded as failed (default: 3 retries)
     "distributed.scheduler.allowed-failures": 1,
+    # the nanny sets MALLOC_TRIM_THRESHOLD_ (65536) in its workers, which also fixes
+    # glibc's mmap threshold: every large numpy array is then mapped and unmapped anew
+    # and its pages faulted in again (0.3 s of system time in a 1 s base-case point);
+    # unset, the workers allocate as a plain process does
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # one BLAS / OpenMP thread per single-threaded worker (set before numpy is imported)
+    "distributed.nanny.pre-spawn-environ.OMP_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.OPENBLAS_NUM_THREADS": 1,
+    "distributed.nanny.pre-spawn-environ.MKL_NUM_THREADS": 1,
+    # the workers' statistical profiler samples the point's stack every 10 ms (about
+    # 2 % of a point; nobody looks at a dashboard here)
+    "distributed.worker.profile.enabled": False,
 }
 
 
@@ -102,11 +115,13 @@ def _trace_text(err: BaseException) -> str:
     return "".join(traceback.format_exception(err))
 
 
-def prepare_slab_caches(scenario_tomls, say: Progress) -> None:
+def prepare_slab_caches(scenario_tomls, say: Progress, *, trucks: bool = True) -> None:
     """Compute, in this process, the slab influence functions the points need, into the
     disk cache the local workers share: each distinct pavement is built once instead
     of once per worker (the FE build is the largest part of a cold point); likewise
-    each distinct compiled truck model (:mod:`vehicles.compiled`)."""
+    each distinct compiled truck model (:mod:`vehicles.compiled`) unless ``trucks`` is
+    False (:func:`run_study` has its workers compile the trucks meanwhile,
+    :func:`prepare_truck`)."""
     from coupling.setup import Case
 
     seen = set()
@@ -119,10 +134,56 @@ def prepare_slab_caches(scenario_tomls, say: Progress) -> None:
         case = Case(scenario)
         vehicle = case.vehicle()
         case.influences(vehicle)
-        # compiles the truck model into the compiled-model cache (when compiled at all),
-        # so the workers load it instead of each compiling it at the same time
-        case.simulator(vehicle, case.profile())
+        if trucks:
+            # compiles the truck model into the compiled-model cache (when compiled at
+            # all), so the workers load it instead of each compiling it at the same time
+            case.simulator(vehicle, case.profile())
     say(f"slab influence functions ready for {len(seen)} pavement and truck configuration(s)")
+
+
+def prepare_trucks(scenario_tomls) -> list[str | None]:
+    """Worker side: build each point's truck simulator (compiled into, or loaded from,
+    the compiled-model cache) and keep it in this process (:mod:`coupling.simulators`),
+    so the points that follow load nothing. Returns per point None or the error's text:
+    a failure is left to the points to report."""
+    from coupling.setup import Case
+
+    errors = []
+    for text_ in scenario_tomls:
+        try:
+            with local_io():
+                case = Case(Scenario.from_toml(text_))
+                case.simulator(case.vehicle(), case.profile())
+            errors.append(None)
+        except Exception as err:
+            errors.append(_error_text(err))
+    return errors
+
+
+def _submit_truck_preparation(client, tomls: list[str]) -> list:
+    """One task per worker building every model set's truck (while the sets fit in the
+    simulators a process keeps), each worker starting at another set so that each set
+    is compiled once while the others wait for it and load it; more sets than that are
+    spread over the workers, each set once."""
+    from coupling.simulators import KEEP
+
+    workers = list(client.scheduler_info()["workers"])
+    if not workers or len(tomls) > KEEP:
+        parts = [[t] for t in tomls]
+        workers = [None] * len(parts)
+    else:
+        parts = [tomls[i % len(tomls) :] + tomls[: i % len(tomls)] for i in range(len(workers))]
+    return [
+        client.submit(
+            prepare_trucks,
+            part,
+            pure=False,
+            key=f"trucks-{os.urandom(4).hex()}",
+            workers=None if w is None else [w],
+            allow_other_workers=True,  # a worker that died is not waited for
+        )
+        for part, w in zip(parts, workers, strict=True)
+    ]
 
 
 def run_study(
@@ -143,9 +204,10 @@ def run_study(
     ``runner(scenario_toml) -> xr.Dataset``: a picklable module-level function run on
     the workers (default: the full pipeline, :func:`default_runner`).
     ``progress(message)`` gets a line per completed point (done/total, failures, ETA).
-    On a new local cluster with the default runner, the slab influence functions of
-    the points are computed first, once, in this process (the workers share its disk
-    cache), so the workers do not each build the same FE model.
+    On Dask with the default runner, the workers first build (compile or load) the
+    truck of each model set (:mod:`coupling.study.schedule`) and keep it; on a new
+    local cluster this process meanwhile computes the slab influence functions of the
+    points, once, into the disk cache the workers share; then the points go.
     Writes ``out_dir/points/<key>.nc`` per point as it completes and ``out_dir/study.nc``.
     """
     if not isinstance(study, Study):
@@ -186,8 +248,6 @@ def run_study(
         say(f"{line}, ETA {_eta_text(eta)}")
 
     outputs = tuple(study.outputs)
-    if todo and scheduler is None and runner is default_runner:
-        prepare_slab_caches(todo.values(), say)
     if todo and scheduler == "serial":
         for k, text_ in todo.items():
             record(k, compute_point(runner, text_, outputs))
@@ -210,9 +270,30 @@ def run_study(
                 futures[fut] = k
                 return fut
 
-            pending = as_completed([submit(k) for k in todo])
+            if runner is default_runner:
+                # the default runner builds models: the workers compile (or load) the
+                # trucks of the model sets (coupling.study.schedule) while this process
+                # computes the slab influence functions (with this process's BLAS
+                # threads, so the numbers are a serial run's to the bit); the points go
+                # once the trucks are ready
+                by_key = dict(zip(keys, study.scenarios, strict=True))
+                leaders, _ = leaders_and_followers({k: by_key[k] for k in todo})
+                trucks = set(_submit_truck_preparation(client, [todo[k] for k in leaders]))
+                if scheduler is None:  # local workers share this process's disk cache
+                    prepare_slab_caches(todo.values(), say, trucks=False)
+                pending = as_completed(list(trucks))
+            else:
+                trucks = set()
+                pending = as_completed([submit(k) for k in todo])
             try:
                 for fut in pending:
+                    if fut in trucks:
+                        trucks.discard(fut)
+                        fut.release()
+                        if not trucks:  # every truck ready (or failed): the points go
+                            for k in todo:
+                                pending.add(submit(k))
+                        continue
                     k = futures.pop(fut)
                     try:
                         outcome = fut.result()
@@ -228,7 +309,7 @@ def run_study(
                     record(k, outcome)
                     fut.release()
             except BaseException:
-                client.cancel(list(futures))
+                client.cancel([*futures, *trucks])
                 raise
     ds = combine(study, store, keys)
     ds.attrs["points_resumed"] = resumed
