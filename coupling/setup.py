@@ -18,6 +18,8 @@ from dynapave.units import INCH, MPH
 
 NOMINAL_FAULT = 0.0127  # m; shape of the fault component; the scale sets the real height
 DUAL_SPACING = 13.5 * INCH  # m; between the centres of dual tires (the slab model's default)
+#: the process's most recent slab model by its inputs (:meth:`Case.slab_model`)
+KEPT_SLAB_MODELS: dict = {}
 
 
 @dataclass
@@ -245,10 +247,13 @@ class Case:
         return vehicles.make_vehicle(v.type, **dict(v.parameters))
 
     def slab_model(self):
+        """The slab model of the pavement, the same object for equal inputs while it is
+        the process's most recent one (:data:`KEPT_SLAB_MODELS`): a study's tire sets on
+        one pavement build its FE model once (the numbers are a new model's to the bit)."""
         from pavement.rigid import SlabModel
 
         pv = self.pavement
-        return SlabModel(
+        inputs = dict(
             joint_spacing=pv.joint_spacing,
             lane_width=pv.lane_width,
             thickness=pv.thickness,
@@ -260,6 +265,13 @@ class Case:
             doweled=pv.doweled,
             thermal_expansion=pv.thermal_expansion,
         )
+        key = tuple(sorted(inputs.items()))
+        kept = KEPT_SLAB_MODELS.get(key)
+        if kept is None:
+            kept = SlabModel(**inputs)
+            KEPT_SLAB_MODELS.clear()  # one built FE model kept (tens of MB)
+            KEPT_SLAB_MODELS[key] = kept
+        return kept
 
     def pavement_type(self):
         """The slab model seen through the pavement-type interface

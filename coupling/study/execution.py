@@ -206,8 +206,9 @@ def run_study(
     ``progress(message)`` gets a line per completed point (done/total, failures, ETA).
     On Dask with the default runner, the workers first build (compile or load) the
     truck of each model set (:mod:`coupling.study.schedule`) and keep it; on a new
-    local cluster this process meanwhile computes the slab influence functions of the
-    points, once, into the disk cache the workers share; then the points go.
+    local cluster this process meanwhile computes the slab influence functions of each
+    set, once, into the disk cache the workers share, and the set's points go while it
+    computes the next set's.
     Writes ``out_dir/points/<key>.nc`` per point as it completes and ``out_dir/study.nc``.
     """
     if not isinstance(study, Study):
@@ -271,28 +272,30 @@ def run_study(
                 return fut
 
             if runner is default_runner:
-                # the default runner builds models: the workers compile (or load) the
-                # trucks of the model sets (coupling.study.schedule) while this process
-                # computes the slab influence functions (with this process's BLAS
-                # threads, so the numbers are a serial run's to the bit); the points go
-                # once the trucks are ready
+                # the default runner builds models: each worker first builds (compiles or
+                # loads) the trucks of the model sets (coupling.study.schedule), its
+                # first task, so its points run after it; meanwhile this process computes
+                # a set's slab influence functions (with this process's BLAS threads, so
+                # the numbers are a serial run's to the bit), then the set's points go
+                # while it computes the next set's
                 by_key = dict(zip(keys, study.scenarios, strict=True))
-                leaders, _ = leaders_and_followers({k: by_key[k] for k in todo})
+                leaders, followers = leaders_and_followers({k: by_key[k] for k in todo})
                 trucks = set(_submit_truck_preparation(client, [todo[k] for k in leaders]))
-                if scheduler is None:  # local workers share this process's disk cache
-                    prepare_slab_caches(todo.values(), say, trucks=False)
                 pending = as_completed(list(trucks))
+                for leader in leaders:
+                    members = [leader, *followers[leader]]
+                    if scheduler is None:  # local workers share this process's disk cache
+                        prepare_slab_caches([todo[k] for k in members], say, trucks=False)
+                    for k in members:
+                        pending.add(submit(k))
             else:
                 trucks = set()
                 pending = as_completed([submit(k) for k in todo])
             try:
                 for fut in pending:
-                    if fut in trucks:
+                    if fut in trucks:  # a worker's trucks are ready
                         trucks.discard(fut)
                         fut.release()
-                        if not trucks:  # every truck ready (or failed): the points go
-                            for k in todo:
-                                pending.add(submit(k))
                         continue
                     k = futures.pop(fut)
                     try:
