@@ -33,6 +33,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repository, if not installed
 
 from coupling.study import Study, default_runner, run_study  # noqa: E402
+from coupling.study.execution import LOCAL_CLUSTER_CONFIG, compute_point  # noqa: E402
 
 FULL: dict = {}
 REDUCED = {
@@ -114,11 +115,50 @@ def timed_run(study, scheduler, n_workers, runner):
         return time.perf_counter() - t0, ds
 
 
+def timed_point(scenario_toml: str) -> float:
+    """CPU seconds of one point of the real pipeline in this process (a worker's timer)."""
+    c0 = time.process_time()
+    compute_point(default_runner, scenario_toml, ("peak_normalised_aggregate_load",))
+    return time.process_time() - c0
+
+
+def point_cpu(study, n_workers: int, n: int = 8) -> dict:
+    """Mean CPU seconds of a warm point (caches filled, models kept) in this process and
+    in the workers of a local cluster, with the study's cluster settings and with
+    Dask's defaults: the per-point overhead of a worker, with timers inside it."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    tomls = [s.to_toml() for s in study.scenarios]
+    out = {}
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["DYNAPAVE_CACHE"] = cache
+        for t in tomls[:2]:  # fills the caches (both tire pressures)
+            timed_point(t)
+        out["this process"] = sum(timed_point(t) for t in tomls[2 : 2 + n]) / n
+        base = {k: v for k, v in LOCAL_CLUSTER_CONFIG.items() if "scheduler" in k}
+        for label, config in (("workers", LOCAL_CLUSTER_CONFIG), ("workers, Dask defaults", base)):
+            with (
+                dask.config.set(config),
+                LocalCluster(
+                    n_workers=n_workers, threads_per_worker=1, dashboard_address=None
+                ) as c,
+                Client(c) as client,
+            ):
+                client.gather(client.map(timed_point, tomls[: 2 * n_workers], pure=False))
+                cpu = client.gather(client.map(timed_point, tomls[2 : 2 + n], pure=False))
+            out[label] = sum(cpu) / n
+    return out
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runner", choices=["real", "cpu"], default="real")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--size", choices=["full", "reduced", "small"], default="full")
+    parser.add_argument(
+        "--point-cpu", action="store_true", help="only the CPU of a warm point, here and on workers"
+    )
     args = parser.parse_args()
     outputs = None if args.runner == "real" else ["peak_normalised_aggregate_load", "slab_cracking"]
     fixed = {"full": FULL, "reduced": REDUCED, "small": SMALL}[args.size]
@@ -127,6 +167,11 @@ def main():
     shape = " x ".join(map(str, study.shape))
     print(f"study: {len(study)} points ({shape}), runner {args.runner}, size {args.size}")
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    if args.point_cpu:
+        for label, cpu in point_cpu(study, args.workers).items():
+            print(f"CPU of a warm point, {label}: {cpu:.3f} s")
+        print(f"load average after: {os.getloadavg()[0]:.2f}")
+        return
     t_serial, ds_serial = timed_run(study, "serial", None, runner)
     per_point = t_serial / len(study)
     print(f"serial, one process:     {t_serial:7.1f} s ({per_point:.2f} s/point)")
