@@ -285,7 +285,8 @@ def run_study(
                 for leader in leaders:
                     members = [leader, *followers[leader]]
                     if scheduler is None:  # local workers share this process's disk cache
-                        prepare_slab_caches([todo[k] for k in members], say, trucks=False)
+                        with local_io():  # no lock round trips to the scheduler per file
+                            prepare_slab_caches([todo[k] for k in members], say, trucks=False)
                     for k in members:
                         pending.add(submit(k))
             else:
