@@ -34,7 +34,8 @@ timed inside the worker, are the measure):
   about 0.02-0.3 s a point, within the noise at one worker.
 - ``--point-cpu`` at load average 3.3-3.9 (two workers busy at once): a warm point
   took 1.10 s of CPU in a worker with the study's settings, 1.91 s with Dask's
-  defaults, 1.20 s in this process: 0.8 s of overhead a point removed.
+  defaults, 1.20 s in this process: 0.8 s of overhead a point removed; again at load
+  2.5-3.2: 1.20 s, 1.86 s and 1.25 s.
 - Kept (was so already): one BLAS / OpenMP thread per worker (Dask's nanny sets
   OMP / OPENBLAS / MKL_NUM_THREADS = 1 before the worker imports numpy; now stated in
   ``LOCAL_CLUSTER_CONFIG``). Messages were small already: the scenario's TOML text
@@ -64,7 +65,11 @@ timed inside the worker, are the measure):
 
 Figures (full size, 24 points, 2 workers): before, 0.88 against a ceiling of 1.86,
 0.47 of it (load average 1.4-5.5). After: 1.45 against 1.79, 0.81 of it (load 6.3-4.9);
-0.78 against 1.04, 0.75 (load 3.0-3.2); same results to the bit in every run. A run's
+0.78 against 1.04, 0.75 (load 3.0-3.2); 0.83 against 1.01, 0.82 (load 1.8-3.7); 0.64
+against 0.99 (load 2.4-3.2, the client also writing the slab results without the
+scheduler's file lock); same results to the bit in every run. With a ceiling near 1
+(the other agents took a core) the workers' own start (imports, loading both trucks,
+the cluster) is extra CPU the serial run does not spend. A run's
 timeline at load 3: first set's slab results at 18.9 s, the second's at 20.5 s, the 24
 points done by 35.2 s (0.9-1.4 s of CPU each). With ``--warm`` at load 2.5-3.1:
 serial 32.8 s, parallel 47.3 s (0.39 of the ceiling): each worker's first point read
