@@ -67,9 +67,10 @@ Figures (full size, 24 points, 2 workers): before, 0.88 against a ceiling of 1.8
 0.47 of it (load average 1.4-5.5). After: 1.45 against 1.79, 0.81 of it (load 6.3-4.9);
 0.78 against 1.04, 0.75 (load 3.0-3.2); 0.83 against 1.01, 0.82 (load 1.8-3.7); 0.64
 against 0.99 (load 2.4-3.2, the client also writing the slab results without the
-scheduler's file lock); same results to the bit in every run. With a ceiling near 1
-(the other agents took a core) the workers' own start (imports, loading both trucks,
-the cluster) is extra CPU the serial run does not spend. A run's
+scheduler's file lock); the last run, at load 2.4-1.6-2.2: serial 45.4 s, parallel
+30.0 s, 1.51 against 1.62, 0.94 of the ceiling; same results to the bit in every run.
+With a ceiling near 1 (the other agents took a core) the workers' own start (imports,
+loading both trucks, the cluster) is extra CPU the serial run does not spend. A run's
 timeline at load 3: first set's slab results at 18.9 s, the second's at 20.5 s, the 24
 points done by 35.2 s (0.9-1.4 s of CPU each). With ``--warm`` at load 2.5-3.1:
 serial 32.8 s, parallel 47.3 s (0.39 of the ceiling): each worker's first point read
