@@ -61,7 +61,7 @@ timed inside the worker, are the measure):
   threads a serial run has, builds them.
 - Not removed: the slab FE build (assembly, factorisation, joint calibration: 12-19 s
   wall of a cold sweep of 35-45 s here) comes before any point in both runs; with it
-  the speed-up is bounded near 1.45 on this VM's two vCPUs whatever the workers do.
+  the speed-up is bounded near 1.5 on this VM's two vCPUs whatever the workers do.
 
 Figures (full size, 24 points, 2 workers): before, 0.88 against a ceiling of 1.86,
 0.47 of it (load average 1.4-5.5). After: 1.45 against 1.79, 0.81 of it (load 6.3-4.9);
