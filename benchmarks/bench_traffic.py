@@ -56,8 +56,16 @@ are spread over nodes by bin); the law's blocks smaller than a bin (per-call ove
 gathering the forces of each fault level once and mixing them (the mix costs more than
 the gather). What is left: the law's ``power`` and ``exp`` on every live ratio (about
 5 ns each of 1.3e9), the gather at the candidates, reading the influence tables (about
-95 ms per table from the netCDF cache). Not tried: threads over the wander points (the
-two cores would halve the wall time, not the CPU time).
+95 ms per table from the netCDF cache).
+
+Then kept: the wander points of each pipeline on one thread per core
+(``coupling.point_threads``; the numbers the serial ones to the bit). On the quiet
+machine (load average 1.0-1.2), one run after the other: warm 24.2 s wall, 32.8 s CPU
+(pass and life 16.1 s) on two threads against 34.9 s wall, 34.8 s CPU (pass and life
+24.8 s) with ``DYNAPAVE_THREADS=1``: the target is met with both cores, not with one.
+The threads gain less than two: the pass and the law allocate large temporaries, and
+two threads faulting their pages in at once contend in the kernel (``numpy.exp`` of a
+20-million array: 0.1 s alone, 0.55 s each with two threads at once on this VM).
 """
 
 import argparse
