@@ -41,7 +41,7 @@ import casadi as ca
 import numpy as np
 
 from . import compiled
-from .compiler_cache import FileLock, atomic_write, compiler_identity, file_digest, read_record
+from .compiler_cache import FileLock, atomic_write, compiler_identity, verified_entry
 
 __all__ = ["FORMAT", "function", "function_key", "integrator", "load_or_build"]
 
@@ -63,18 +63,9 @@ def function_key(parts: Iterable[str | bytes]) -> str:
 
 def _lookup(folder: str, key: str) -> str | None:
     """The valid blob's path for ``key``, or None; a corrupt entry is removed."""
-    record = os.path.join(folder, f"fn-{key}.json")
-    if not os.path.exists(record):
-        return None
-    try:
-        with open(record, encoding="utf-8") as f:
-            info = read_record(f.read())
-        blob = os.path.join(folder, info["blob"])
-        digest, size = file_digest(blob)
-        if digest == info["sha256"] and size == info["size"]:
-            return blob
-    except (OSError, ValueError, KeyError, TypeError):
-        pass
+    found = verified_entry(os.path.join(folder, f"fn-{key}.json"), "blob")
+    if found is not False:
+        return found
     _corrupt(folder, key)
     return None
 

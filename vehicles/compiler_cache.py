@@ -46,6 +46,7 @@ __all__ = [
     "main",
     "read_record",
     "source_key",
+    "verified_entry",
 ]
 
 #: ELF header type of a shared object (``e_type`` = ET_DYN)
@@ -129,19 +130,28 @@ def read_record(text: str) -> dict:
     return value
 
 
-def _lookup(cache: str, key: str) -> str | None:
-    record = os.path.join(cache, f"cc-{key}.json")
+def verified_entry(record: str, field: str) -> str | None | bool:
+    """The file a cache record names, checked: its path if the record at ``record``
+    parses and the file named by its ``field`` has the recorded SHA-256 and size; None
+    if there is no record; False if the entry is corrupt (the caller removes it)."""
     if not os.path.exists(record):
         return None
     try:
         with open(record, encoding="utf-8") as f:
             info = read_record(f.read())
-        lib = os.path.join(cache, info["library"])
-        digest, size = file_digest(lib)
+        path = os.path.join(os.path.dirname(record), info[field])
+        digest, size = file_digest(path)
         if digest == info["sha256"] and size == info["size"]:
-            return lib
+            return path
     except (OSError, ValueError, KeyError, TypeError):
         pass
+    return False
+
+
+def _lookup(cache: str, key: str) -> str | None:
+    found = verified_entry(os.path.join(cache, f"cc-{key}.json"), "library")
+    if found is not False:
+        return found
     sys.stderr.write(f"dynapave: compiled model {key} in {cache} is corrupt; rebuilding it\n")
     _remove_entry(cache, key)
     return None
