@@ -62,9 +62,8 @@ def fleet_dataset(fp, forces: list, lives: list) -> xr.Dataset:
     m = cracking_measures(damage_by_mode, areas, first.fractions, case.cracking_laws)
     ds = build_dataset(
         groups=names,
+        measures=m,
         group_damage=area_weighted_mean(entry_groups.sum(axis=0), areas),
-        mode_damage=m["slab_damage_by_mode"],
-        percent_slabs_cracked=m["percent_slabs_cracked"],
         stations=stations,
         aggregate=np.stack([agg_dyn, agg_sta]),
         axle_force=np.stack([axle_dyn, axle_sta]),
@@ -73,10 +72,6 @@ def fleet_dataset(fp, forces: list, lives: list) -> xr.Dataset:
         faults=fp.faults,
         passes=fp.passes,
         damage=damage_by_mode.sum(axis=2),
-        probability=m["probability"],
-        slab_cracking=m["slab_cracking"],
-        slab_damage=m["slab_damage"],
-        region_area=m["cracked_area"],
         load_stress=load_stress,
         nodes=first.nodes,
         areas=areas,

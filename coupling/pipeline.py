@@ -321,9 +321,8 @@ class Pipeline:
         m = cracking_measures(damage_by_mode, self.areas, self.fractions, case.cracking_laws)
         ds = build_dataset(
             groups=list(self.groups.names),
+            measures=m,
             group_damage=area_weighted_mean(by_group, self.areas),
-            mode_damage=m["slab_damage_by_mode"],
-            percent_slabs_cracked=m["percent_slabs_cracked"],
             stations=stations,
             aggregate=np.stack([agg_dyn, agg_sta]),
             axle_force=np.stack([axle_dyn, axle_sta]),
@@ -332,10 +331,6 @@ class Pipeline:
             faults=self.faults,
             passes=self.passes,
             damage=damage,
-            probability=m["probability"],
-            slab_cracking=m["slab_cracking"],
-            slab_damage=m["slab_damage"],
-            region_area=m["cracked_area"],
             load_stress=np.stack(load_stress, axis=1),
             nodes=self.nodes,
             areas=self.areas,
@@ -352,8 +347,7 @@ def build_dataset(
     *,
     groups,
     group_damage,
-    mode_damage,
-    percent_slabs_cracked,
+    measures,
     stations,
     aggregate,
     axle_force,
@@ -362,16 +356,18 @@ def build_dataset(
     faults,
     passes,
     damage,
-    probability,
-    slab_cracking,
-    slab_damage,
-    region_area,
     load_stress,
     nodes,
     areas,
     attrs,
 ) -> xr.Dataset:
-    """Assemble the labelled results of a scenario run (units in attributes)."""
+    """Assemble the labelled results of a scenario run (units in attributes);
+    ``measures``: the cracking measures of the damage by mode
+    (:func:`coupling.measures.cracking_measures`)."""
+    mode_damage = measures["slab_damage_by_mode"]
+    percent_slabs_cracked = measures["percent_slabs_cracked"]
+    probability, region_area = measures["probability"], measures["cracked_area"]
+    slab_cracking, slab_damage = measures["slab_cracking"], measures["slab_damage"]
     case = ["dynamic", "static"]
     ds = xr.Dataset(
         {
