@@ -65,7 +65,7 @@ machine (load average 1.0-1.2), one run after the other: warm 24.2 s wall, 32.8 
 24.8 s) with ``DYNAPAVE_THREADS=1``: the target is met with both cores, not with one.
 The threads gain less than two: the pass and the law allocate large temporaries, and
 two threads faulting their pages in at once contend in the kernel (``numpy.exp`` of a
-20-million array: 0.1 s alone, 0.55 s each with two threads at once on this VM).
+20-million array: 0.1 s alone, 1.1 s with two threads doing it at once on this VM).
 """
 
 import argparse
