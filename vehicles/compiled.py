@@ -55,11 +55,28 @@ __all__ = [
 CACHE_ENV = "DYNAPAVE_CACHE"
 #: Environment variable choosing the default (``0``: interpreted, ``1``: compiled).
 JIT_ENV = "DYNAPAVE_JIT"
-#: C compiler flags of the compiled models (part of the cache key). ``-O3`` runs the
-#: models about 5 % faster than ``-O2`` with the same results to the bit (no
-#: ``-ffast-math``, no ``-march``: a reordered sum or a fused multiply-add would move
-#: IDAS's path, and a shared cache may serve another processor).
-FLAGS = ("-O3",)
+#: C compiler flags of the compiled models (part of the cache key). Each keeps every
+#: floating-point operation and its order, so the results are the same to the bit as
+#: interpreted (a reordered sum or a fused multiply-add would move IDAS's path): ``-O3``
+#: (about 5 % faster than ``-O2``); ``-fno-semantic-interposition`` and the two inlining
+#: limits let gcc inline CasADi's generic B-spline routines (the road input) into the
+#: residual with their degree and sizes as constants (the library's symbols stay
+#: exported); ``-fno-plt``, ``-fno-math-errno`` (``sqrt`` one instruction, the same
+#: correctly rounded value), ``-fno-trapping-math`` (no floating-point traps are used);
+#: ``-ffp-contract=off`` forbids fused multiply-adds whatever the target. No
+#: ``-ffast-math`` (it reorders) and no ``-march`` (a shared cache may serve another
+#: processor). Together about 12 % less CPU for the four-leaf 3S2 than ``-O3`` alone
+#: (``benchmarks/bench_vehicles.py``).
+FLAGS = (
+    "-O3",
+    "-fno-semantic-interposition",
+    "-fno-plt",
+    "-fno-math-errno",
+    "-fno-trapping-math",
+    "-ffp-contract=off",
+    "--param=max-inline-insns-single=2000",
+    "--param=max-inline-insns-auto=2000",
+)
 #: C compiler CasADi's generated code is given to.
 COMPILER = "gcc"
 
