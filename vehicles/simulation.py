@@ -238,7 +238,10 @@ class Simulator:
         else:
             f_out = ca.Function("tire_out", [xs, ss, P], [tire_out])
         n_out = len(grid)
-        F = f_out.map(n_out)(X, ca.DM(self.distance).T, ca.repmat(P, 1, n_out))
+        # the parameters enter every station unrepeated (``reduce_in``): a copy of p per
+        # station cost about 3 ms of a 100 ms run (four-leaf 3S2, 3 756 stations)
+        f_stations = f_out.map("tire_out_map", "serial", n_out, [2], [])
+        F = f_stations(X, ca.DM(self.distance).T, P)
         self.function = ca.Function("tire_forces", [P], [F], ["p"], ["tire_force"])
         self._f_static = ca.Function("static", [P], [m.f_geometry(pv)[2]])
 
