@@ -22,6 +22,7 @@ tolerances (rtol 1e-9): loose-tolerance differences are noise.
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import functools
 import re
@@ -36,7 +37,7 @@ from dynapave.errors import ScenarioError, SolverError
 from dynapave.parameters import Parameter
 from dynapave.units import MPH, to_si
 
-from . import compiled, compiled_store
+from . import compiled, compiled_store, interrupts
 from .assembly import FORCE_SCALE
 from .library import AxleGeometry, AxleGeometryJacobian, Vehicle
 from .result import SimulationResult
@@ -378,7 +379,9 @@ class Simulator:
         """Simulate with parameter ``overrides``; returns a :class:`SimulationResult`."""
         p = self.values(**overrides)
         speed = float(p[self._n_vehicle])
-        with _captured_stderr() as said:  # CasADi's dumps of a failure: not on the terminal
+        # compiled runs: CasADi's per-residual Ctrl+C check suspended (vehicles.interrupts)
+        unchecked = interrupts.unchecked() if self.jit else contextlib.nullcontext()
+        with _captured_stderr() as said, unchecked:  # a failure's dumps: not on the terminal
             try:
                 F = np.asarray(self.function(p))
                 failure = None

@@ -1,0 +1,106 @@
+"""CasADi's Ctrl+C check suspended around compiled truck runs (vehicles.interrupts): the
+pointer swapped and restored (nested, on errors), the same forces to the bit, and a Ctrl+C
+during a run still stops it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+from support.quarter_car import quarter_car
+
+import vehicles
+from vehicles import interrupts
+
+needs_hook = pytest.mark.skipif(
+    shutil.which("gcc") is None or interrupts.check_pointer() is None,
+    reason="needs a C compiler and a libcasadi exporting its interrupt check",
+)
+
+
+def _rough_road(length=150.0):
+    rng = np.random.default_rng(1)
+    x = np.arange(0.0, length, 0.05)
+    return x, np.cumsum(rng.standard_normal(x.size)) * 1e-4
+
+
+@pytest.fixture
+def simulator(tmp_path, monkeypatch):
+    """The quarter car compiled over a rough road (about 0.5 s a run at rtol 1e-8)."""
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    return vehicles.Simulator(
+        quarter_car(), _rough_road(), speed=25.0, jit=True, rtol=1e-8, atol=1e-10
+    )
+
+
+@needs_hook
+def test_the_check_is_swapped_inside_and_restored_after_nesting_and_errors(tmp_path, monkeypatch):
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    pointer = interrupts.check_pointer()
+    before = pointer.value
+    assert interrupts.available()
+    with interrupts.unchecked():
+        inside = pointer.value
+        assert inside != before
+        with interrupts.unchecked():
+            assert pointer.value == inside
+        assert pointer.value == inside  # the outer block still suspends it
+    assert pointer.value == before
+    with pytest.raises(ValueError, match="inside"), interrupts.unchecked():
+        raise ValueError("inside")
+    assert pointer.value == before
+
+
+@needs_hook
+def test_threads_share_one_suspension(tmp_path, monkeypatch):
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    pointer = interrupts.check_pointer()
+    before = pointer.value
+    entered, leave = threading.Event(), threading.Event()
+
+    def hold():
+        with interrupts.unchecked():
+            entered.set()
+            leave.wait(10)
+
+    other = threading.Thread(target=hold)
+    other.start()
+    entered.wait(10)
+    with interrupts.unchecked():
+        pass
+    assert pointer.value != before  # the other thread's block is still open
+    leave.set()
+    other.join()
+    assert pointer.value == before
+
+
+@needs_hook
+def test_a_compiled_run_gives_the_same_forces_with_the_check_suspended(simulator):
+    p = simulator.parameter_vector()
+    plain = np.asarray(simulator.function(p))
+    with interrupts.unchecked():
+        suspended = np.asarray(simulator.function(p))
+    assert np.array_equal(plain, suspended)
+    forces = simulator.run().tire_force  # run() suspends the check itself (compiled)
+    assert np.array_equal(forces, plain.reshape(forces.shape))
+
+
+@needs_hook
+def test_a_ctrl_c_during_a_compiled_run_stops_it_when_the_run_returns(simulator):
+    pointer = interrupts.check_pointer()
+    before, stderr = pointer.value, os.fstat(2)
+    timer = threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        simulator.run()
+        time.sleep(5)  # not reached: Python raises as soon as the run returns
+    timer.join()
+    assert time.perf_counter() - start < 4
+    assert pointer.value == before
+    assert os.fstat(2).st_ino == stderr.st_ino  # the run's capture of stderr was undone

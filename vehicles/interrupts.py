@@ -1,0 +1,125 @@
+"""CasADi's Ctrl+C check suspended while IDAS runs a truck: the same numbers, less CPU.
+
+CasADi's Python module has every function call inside a solver ask Python whether Ctrl+C
+was pressed. CasADi releases the GIL while it computes, so each IDAS residual (29 000 in
+a four-leaf 3S2 run over 20 slabs) takes the GIL, checks Python's signals and drops the
+GIL again: 3-4 % of a compiled four-leaf run on a quiet machine, and beside a busy Python
+thread every residual waits for the GIL (a 0.1 s run took 0.74 s beside one thread
+counting in a loop).
+
+:func:`unchecked` points CasADi's check (the function pointer
+``casadi::InterruptHandler::checkInterrupted`` that libcasadi exports and CasADi's Python
+module sets) at a one-line C function answering "not interrupted" and restores it when
+the block ends, also on an error; a Ctrl+C pressed meanwhile is raised by Python as the
+call returns, after the truck run. Nothing else of CasADi changes (the residuals, their
+order and IDAS's path are untouched). The C function is compiled once per machine through
+the compiled-model cache (:func:`vehicles.compiler_cache.compile_cached`); where no
+compiler works or the CasADi build does not export the pointer, :func:`unchecked` changes
+nothing. Nested and concurrent blocks (threads) share one suspension: the pointer is
+restored when the last block ends.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import functools
+import glob
+import os
+import threading
+
+import casadi as ca
+
+from . import compiled
+from .compiler_cache import compile_cached
+
+__all__ = ["SYMBOL", "available", "check_pointer", "unchecked"]
+
+#: libcasadi's exported pointer to the Ctrl+C check (C++ name, mangled by the Itanium ABI)
+SYMBOL = "_ZN6casadi16InterruptHandler16checkInterruptedE"
+_SOURCE = "/* CasADi's Ctrl+C check while a truck runs: never interrupted */\n" + (
+    "int dynapave_not_interrupted(void) { return 0; }\n"
+)
+_LOCK = threading.Lock()
+_STATE = {"depth": 0, "saved": None}
+
+
+def _libcasadi() -> str | None:
+    """The path of the libcasadi this process loaded (or the one beside CasADi's module)."""
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as f:
+            for line in f:
+                path = line.rstrip("\n").split(" ", 5)[-1].strip()
+                if os.path.basename(path).startswith("libcasadi.so"):
+                    return path
+    except OSError:
+        pass
+    folder = os.path.dirname(ca.__file__)
+    found = sorted(glob.glob(os.path.join(folder, "libcasadi.so*")))
+    found += sorted(glob.glob(os.path.join(folder, "libcasadi*.dylib")))
+    return found[0] if found else None
+
+
+@functools.cache
+def check_pointer() -> ctypes.c_void_p | None:
+    """CasADi's Ctrl+C check pointer (a ``ctypes.c_void_p`` in libcasadi), or None."""
+    path = _libcasadi()
+    if path is None:
+        return None
+    try:
+        return ctypes.c_void_p.in_dll(ctypes.CDLL(path), SYMBOL)
+    except (OSError, ValueError):
+        return None
+
+
+@functools.cache
+def _not_interrupted() -> int | None:
+    """Address of the C function answering "not interrupted", or None without a compiler."""
+    if not compiled.compiler_works():
+        return None
+    cache = str(compiled.cache_dir().absolute())
+    tag = f"casadi-{ca.__version__}"
+    try:
+        with compiled.building():
+            with open("not_interrupted.c", "w", encoding="utf-8") as f:
+                f.write(_SOURCE)
+            out = os.path.abspath("not_interrupted.so")
+            args = ["-O2", "-fPIC", "-c", "not_interrupted.c", "-o", out]
+            if compile_cached(cache, tag, compiled.COMPILER, args) != 0:
+                return None
+            library = ctypes.CDLL(out)  # mapped: building() may remove the file
+        function = library.dynapave_not_interrupted
+    except (OSError, AttributeError):
+        return None
+    _KEEP.append(library)  # never unloaded while CasADi may call it
+    return ctypes.cast(function, ctypes.c_void_p).value
+
+
+_KEEP: list = []
+
+
+def available() -> bool:
+    """Whether :func:`unchecked` suspends CasADi's check here."""
+    return check_pointer() is not None and _not_interrupted() is not None
+
+
+@contextlib.contextmanager
+def unchecked():
+    """A block in which CasADi does not ask Python about Ctrl+C (see the module docstring)."""
+    pointer = check_pointer()
+    answer = _not_interrupted() if pointer is not None else None
+    if answer is None:
+        yield
+        return
+    with _LOCK:
+        if _STATE["depth"] == 0:
+            _STATE["saved"] = pointer.value
+            pointer.value = answer
+        _STATE["depth"] += 1
+    try:
+        yield
+    finally:
+        with _LOCK:
+            _STATE["depth"] -= 1
+            if _STATE["depth"] == 0:
+                pointer.value = _STATE["saved"]
