@@ -8,22 +8,76 @@ tight-tolerance reference (rtol 1e-9). Run: ``python benchmarks/bench_vehicles.p
 ``--base-case``: the base case's own truck runs instead, the 2S1 at 35 mph over
 its 20 slabs with 0.1 m output stations at each fault level).
 
-Where a compiled run's time goes (four-leaf 3S2, rtol 1e-4, casadi 3.8.2, CPU):
-IDAS takes 18 500 steps and 29 100 residual evaluations (about 1.4 us each, 40 % of
-the run; the road input, 20 B-spline evaluations per call for the footprint averages,
-is most of it), 2 900 Jacobian evaluations (about 8 us each, 20 %: CasADi's forward
-mode with 16 directions through the SX model, seeds on all 46 parameters included),
-the rest in IDAS and its QR factorisations and solves; outside the integrator the
-tire forces at the 3 700 stations (3-4 ms, 3 %) and under 0.1 ms of Python per run.
+Where a compiled run's time goes (four-leaf 3S2, rtol 1e-4, casadi 3.8.2, CPU), before
+the round below: IDAS takes 18 500 steps and 29 100 residual evaluations (about 1.4 us
+each, 40 % of the run; the road input, 20 B-spline evaluations per call for the footprint
+averages, is most of it), 2 900 Jacobian evaluations (about 8 us each, 20 %: CasADi's
+forward mode with 16 directions through the SX model, seeds on all 46 parameters
+included), the rest in IDAS and its QR factorisations and solves; outside the integrator
+the tire forces at the 3 700 stations (3-4 ms, 3 %) and under 0.1 ms of Python per run.
 The 2S1 (36 ms): 8 100 steps, 13 400 residuals (1.0 us each, 38 %), 1 700
 Jacobians (2.8 us, 13 %), about half in IDAS itself and its QR factorisations and
 solves; the walking beam takes 9 400 steps, the air 3S2 7 900.
 
-Tried, with the base-case summary required to stay the same to the bit (IDAS's
+Profiled again (``perf record`` of 60 warm runs; ``valgrind --tool=callgrind`` counts the
+user-space instructions of one run, immune to the other processes' load): with ``-O3``
+the four-leaf run executed 1 088 M instructions, of which CasADi's generic B-spline
+routines 257 M (``nd_boor_eval`` 91 M, ``de_boor`` 86 M, ``tensor_ttv`` 63 M, ``copy``
+16 M: called, not inlined, with the degree and sizes as run-time arguments, because a
+shared library's global functions may be interposed) and ``memset`` 48 M (their
+five-entry ``casadi_clear`` turned into a library call); the QR factorisation and solves
+271 M (precompiled in CasADi's ``linsol_qr`` plugin), the Jacobian 99 M, SUNDIALS' vector
+operations about 100 M. Not in the instruction count: CasADi times every residual and
+Jacobian call with ``clock()`` (CPU time: a system call, 2 per call, 64 000 per run, about
+15 % of the CPU in the kernel, unconditional in CasADi's ``OracleFunction``, no option
+turns it off) and asks Python about Ctrl+C in each call (the GIL taken and dropped: 3-4 %).
+
+This round, everything checked to the bit (tire forces of all four trucks over this
+profile compiled and interpreted, the adjoint ``Simulator.reverse`` of the 2S1 and the
+four-leaf, the base-case summary of ``run_scenario``):
+
+- kept: compiler flags that keep every floating-point operation
+  (:data:`vehicles.compiled.FLAGS`): ``-fno-semantic-interposition`` with
+  ``--param=max-inline-insns-single=2000`` and ``max-inline-insns-auto=2000`` (gcc then
+  inlines the B-spline routines into the residual, their loops unrolled at degree 2),
+  ``-fno-plt``, ``-fno-math-errno``, ``-fno-trapping-math``, ``-ffp-contract=off``:
+  818 M instructions instead of 1 088 M; CPU 95-99 ms against 110-116 ms for ``-O3``
+  alone in alternating runs at load average 2.5-3 (``-fno-semantic-interposition``
+  alone: 105 ms against 109; with the other three: 102; the inlining limits the rest);
+  compiling the four-leaf model takes 7.8 s of CPU instead of 7.2 s. The cache keys
+  include the flags, so libraries built with ``-O3`` are not used.
+- kept: the tire-force map takes the parameter vector once (``reduce_in``) instead of a
+  copy per station (``repmat``, 46 x 3 756 values every run): the stations' part of a
+  run 2.4 ms instead of 5.7 ms; the same forces and adjoint.
+- kept: :mod:`vehicles.interrupts`: CasADi's per-call Ctrl+C check suspended around a
+  compiled run (its function pointer pointed at a C function answering "no"): 91.2 ms
+  against 95.2 ms in alternating runs of one process (load 3.3; 2S1 32.1 against
+  33.4 ms), 798 M instructions; beside a Python thread busy in a loop a four-leaf run took
+  0.31 s instead of 0.74 s. A Ctrl+C is raised when the run returns.
+- measured together (alternating the code before this round and after, ``--repeat 7``,
+  best CPU of three rounds each, load average 2.8-4.8): four-leaf 95.0 ms against 110.9
+  (80x against 69x), 2S1 34.0 against 39.5 (233x / 200x), walking beam 53.0 against 62.9
+  (144x / 121x), air 45.6 against 53.7 (167x / 142x).
+- dropped: ``-march=native -mno-fma -mno-fma4`` (95.3 ms against 94.6 without: no gain,
+  and the cache would need the processor in its key); ``-fno-tree-vectorize``,
+  ``-fno-tree-slp-vectorize``, ``-fcf-protection=none``, inlining limits of 1000 or 4000
+  (4000: 101 ms, the Jacobian's code grows), ``-O2`` with the same flags (97.7 against
+  96.1 ms), ``-fvisibility=hidden`` with CasADi's ``GCC_HASCLASSVISIBILITY``: all within
+  the noise; profile-guided optimisation (a rough trial, ``-fprofile-generate`` then
+  ``-fprofile-use`` on this profile: 95.4 against 93.4 ms without, no gain for straight-line code, and the
+  training run would have to be part of the cache); CasADi's ``FunctionBuffer`` (numpy
+  arrays as the function's input and output instead of DM conversions, 0.55 ms of a run):
+  no measurable gain; ``record_time`` false (CasADi times the calls anyway).
+- left: the clock() system calls and the QR solves (CasADi's, precompiled) are about a
+  third of a four-leaf run; the rest is the residual and Jacobian arithmetic itself, whose
+  operations must stay as they are. On a quiet machine the four-leaf was 108.9 ms before
+  this round; the alternating runs above put it near 93-95 ms (80-82x).
+
+Tried before, with the base-case summary required to stay the same to the bit (IDAS's
 path is chaotic at the rounding level: any change of the arithmetic moved the
 states by 0.2-2 % of their range at rtol 1e-4):
 
-- kept: ``-O3`` instead of ``-O2`` (:data:`vehicles.compiled.FLAGS`): 4-5 % less CPU
+- kept: ``-O3`` instead of ``-O2``: 4-5 % less CPU
   per run (four-leaf 104-106 ms against 110-111 ms in one process), same results
   to the bit. No ``-ffast-math`` or ``-march=native`` (they reorder and fuse).
 - dropped: the full-Jacobian strategy for the model's SX function (``jac_penalty``
