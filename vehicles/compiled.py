@@ -74,8 +74,10 @@ FLAGS = (
     "-fno-math-errno",
     "-fno-trapping-math",
     "-ffp-contract=off",
-    "--param=max-inline-insns-single=2000",
-    "--param=max-inline-insns-auto=2000",
+    "--param",  # the two-word form every gcc version reads
+    "max-inline-insns-single=2000",
+    "--param",
+    "max-inline-insns-auto=2000",
 )
 #: C compiler CasADi's generated code is given to.
 COMPILER = "gcc"
