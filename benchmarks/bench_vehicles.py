@@ -55,9 +55,12 @@ four-leaf, the base-case summary of ``run_scenario``):
   33.4 ms), 798 M instructions; beside a Python thread busy in a loop a four-leaf run took
   0.31 s instead of 0.74 s. A Ctrl+C is raised when the run returns.
 - measured together (alternating the code before this round and after, ``--repeat 7``,
-  best CPU of three rounds each, load average 2.8-4.8): four-leaf 95.0 ms against 110.9
-  (80x against 69x), 2S1 34.0 against 39.5 (233x / 200x), walking beam 53.0 against 62.9
-  (144x / 121x), air 45.6 against 53.7 (167x / 142x).
+  best CPU of three rounds each; wall times at these loads are longer than CPU): at load
+  average 2.8-4.8 four-leaf 95.0 ms against 110.9 (80x against 69x), 2S1 34.0 against
+  39.5 (233x / 200x), walking beam 53.0 against 62.9 (144x / 121x), air 45.6 against
+  53.7 (167x / 142x); with the final flags at load 3.0-4.9 four-leaf 91.1 against 109.9
+  (84x / 69x), 2S1 33.3 against 38.6 (238x / 205x), walking beam 52.7 against 62.9
+  (145x / 121x), air 44.4 against 53.5 (172x / 143x): 14-17 % less CPU for every truck.
 - dropped: ``-march=native -mno-fma -mno-fma4`` (95.3 ms against 94.6 without: no gain,
   and the cache would need the processor in its key); ``-fno-tree-vectorize``,
   ``-fno-tree-slp-vectorize``, ``-fcf-protection=none``, inlining limits of 1000 or 4000
