@@ -37,11 +37,13 @@ __all__ = ["SYMBOL", "available", "check_pointer", "unchecked"]
 
 #: libcasadi's exported pointer to the Ctrl+C check (C++ name, mangled by the Itanium ABI)
 SYMBOL = "_ZN6casadi16InterruptHandler16checkInterruptedE"
+#: the check's replacement, of its C++ type ``bool (*)()``
 _SOURCE = "/* CasADi's Ctrl+C check while a truck runs: never interrupted */\n" + (
-    "int dynapave_not_interrupted(void) { return 0; }\n"
+    "_Bool dynapave_not_interrupted(void) { return 0; }\n"
 )
 _LOCK = threading.Lock()
 _STATE = {"depth": 0, "saved": None}
+_KEEP: list = []  # the loaded helper library, never unloaded while CasADi may call it
 
 
 def _libcasadi() -> str | None:
@@ -91,11 +93,8 @@ def _not_interrupted() -> int | None:
         function = library.dynapave_not_interrupted
     except (OSError, AttributeError):
         return None
-    _KEEP.append(library)  # never unloaded while CasADi may call it
+    _KEEP.append(library)
     return ctypes.cast(function, ctypes.c_void_p).value
-
-
-_KEEP: list = []
 
 
 def available() -> bool:
