@@ -263,3 +263,14 @@ def test_the_shim_starts_without_site_packages(tmp_path):
         assert subprocess.call(cmd, shell=True) == 0
     assert subprocess.call(f"{cc} {obj} -o {lib} -shared", shell=True) == 0
     assert lib.read_bytes() == obj.read_bytes() and compiler_cache.is_shared_library(str(lib))
+
+
+def test_refused_flags_fall_back_to_portable_ones(tmp_path, monkeypatch, capsys):
+    """A compiler that refuses one of the flags (clang installed as gcc, say) still
+    compiles the models, with the portable flags, and says so."""
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
+    monkeypatch.setattr(compiled, "FLAGS", ("-O3", "--no-such-flag-for-dynapave"))
+    assert compiled.compiler_works.__wrapped__() is True
+    assert compiled.FLAGS == compiled.PORTABLE_FLAGS
+    assert "refused the optimisation flags" in capsys.readouterr().err
+    assert len(list((tmp_path / "compiled").glob("probe-*.ok"))) == 1  # the portable run's

@@ -40,6 +40,7 @@ import platformdirs
 __all__ = [
     "CACHE_ENV",
     "FLAGS",
+    "PORTABLE_FLAGS",
     "JIT_ENV",
     "building",
     "cache_dir",
@@ -79,6 +80,9 @@ FLAGS = (
     "--param",
     "max-inline-insns-auto=2000",
 )
+#: Flags used instead of :data:`FLAGS` where the compiler refuses one of those (a
+#: compiler other than gcc, e.g. clang installed as ``gcc``): the same arithmetic.
+PORTABLE_FLAGS = ("-O3", "-ffp-contract=off")
 #: C compiler CasADi's generated code is given to.
 COMPILER = "gcc"
 
@@ -190,19 +194,37 @@ def compiler_works() -> bool:
             return True
     except OSError:
         marker = None
-    x = ca.SX.sym("x")
-    opts = jit_options()  # before building(): a relative cache folder is the caller's
-    try:
-        with building():
-            f = ca.Function("jit_probe", [x], [2 * x], opts)
-        works = float(f(1.5)) == 3.0
-    except RuntimeError:
-        return False
+    works = _probe()
+    if not works and FLAGS != PORTABLE_FLAGS:
+        _use_portable_flags()
+        return compiler_works.__wrapped__()
     if works and marker is not None:
         with contextlib.suppress(OSError):
             folder.mkdir(parents=True, exist_ok=True)
             marker.touch()
     return works
+
+
+def _probe() -> bool:
+    """Compile (or load) and call a one-line function with the current flags."""
+    x = ca.SX.sym("x")
+    opts = jit_options()  # before building(): a relative cache folder is the caller's
+    try:
+        with building():
+            f = ca.Function("jit_probe", [x], [2 * x], opts)
+        return float(f(1.5)) == 3.0
+    except RuntimeError:
+        return False
+
+
+def _use_portable_flags() -> None:
+    """Fall back to :data:`PORTABLE_FLAGS` for this process, saying so once."""
+    global FLAGS
+    FLAGS = PORTABLE_FLAGS
+    sys.stderr.write(
+        f"dynapave: {COMPILER} refused the optimisation flags; truck models are compiled "
+        f"with {' '.join(PORTABLE_FLAGS)}\n"
+    )
 
 
 @functools.cache
