@@ -26,11 +26,12 @@ from dynapave.errors import ScenarioError
 
 
 def variant_forces(pipe, parameters: dict | None = None):
-    """A variant's parameter vectors at the fault levels, the raw force matrices of the
-    simulator's function and the :class:`AxleForces` built from them."""
+    """A variant's parameter vectors at the fault levels, the truck's states at the
+    stations (for the adjoint, ``Simulator.adjoint``) and the :class:`AxleForces`."""
     sim = pipe.simulator
     P = [pipe.parameter_values(f, parameters) for f in pipe.levels]
-    raw = [sim.function(p) for p in P]
+    solved = [sim.function_with_states(p) for p in P]
+    raw = [F for F, _ in solved]
     geometry = sim.axle_geometry(P[0])
     shape = raw[0].shape
     forces = [
@@ -43,7 +44,7 @@ def variant_forces(pipe, parameters: dict | None = None):
         )
         for F in raw
     ]
-    return P, raw, forces
+    return P, [X for _, X in solved], forces
 
 
 def fleet_measures(fleet, forces: list, outputs=MEASURES):
@@ -108,7 +109,7 @@ def fleet_gradient(
     seeds = {o: cracking_measures_vjp(final, first.areas, laws, o)[0] for o in outputs}
     for i in mine if wrt and outputs else ():  # values alone need no adjoint
         v = fleet.variants[i]
-        sim, (P, raw, _) = v.pipeline.simulator, solved[i]
+        sim, (P, states, _) = v.pipeline.simulator, solved[i]
         level_bars, offsets_bar = variant_bars(
             runs[i], fleet.weight(v) * np.stack([seeds[o] for o in outputs])
         )
@@ -119,7 +120,7 @@ def fleet_gradient(
             if not active:
                 continue
             cot = ca.horzcat(*[ca.DM(level_bars[lv][k]) for k in active])
-            out = ca.horzsplit(sim.reverse(len(active))(p, raw[lv], cot))
+            out = ca.horzsplit(sim.adjoint(len(active))(p, states[lv], cot))
             for k, d in zip(active, out, strict=True):
                 g[outputs[k]] = g[outputs[k]] + np.asarray(d).ravel()
         for o in outputs:

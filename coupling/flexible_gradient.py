@@ -37,9 +37,9 @@ SPEED = "speed"
 
 def forces_at(pipe, p) -> tuple[AxleForces, object]:
     """The tire forces of the pipeline's truck at the simulator parameter vector ``p``,
-    and the raw IDAS output (for the adjoint)."""
+    and the truck's states at the stations (for the adjoint, ``Simulator.adjoint``)."""
     sim = pipe.simulator
-    raw = sim.function(p)
+    raw, states = sim.function_with_states(p)
     geometry = sim.axle_geometry(p)
     forces = AxleForces(
         sim.distance,
@@ -48,7 +48,7 @@ def forces_at(pipe, p) -> tuple[AxleForces, object]:
         geometry.static_loads,
         list(pipe.vehicle.axle_names),
     )
-    return forces, raw
+    return forces, states
 
 
 def outputs_at(pipe, p, outputs=OUTPUTS) -> dict[str, float]:
@@ -115,7 +115,7 @@ def flexible_gradient(pipe, wrt=("drive.beta",), *, outputs=OUTPUTS, parameters=
     timings = {}
     t = time.perf_counter()
     p = sim.values(**_checked(pipe, parameters or {}))
-    forces, raw = forces_at(pipe, p)
+    forces, states = forces_at(pipe, p)
     speed = float(p[sim.index(SPEED)])
     dt = pipe.time_step(speed)
     timings["forward"] = time.perf_counter() - t
@@ -142,7 +142,7 @@ def flexible_gradient(pipe, wrt=("drive.beta",), *, outputs=OUTPUTS, parameters=
     timings["post-processing"] = time.perf_counter() - t
 
     t = time.perf_counter()
-    grads = ca.horzsplit(sim.reverse(len(outputs))(p, raw, ca.horzcat(*seeds)))
+    grads = ca.horzsplit(sim.adjoint(len(outputs))(p, states, ca.horzcat(*seeds)))
     jacobian = sim.axle_geometry_jacobian(p)
     radius_jacobian = _radius_jacobian(pipe, jacobian)
     timings["adjoint"] = time.perf_counter() - t

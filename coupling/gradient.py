@@ -364,7 +364,9 @@ def scenario_gradient(
     say(f"forces at {len(pipe.levels)} fault level(s)")
     P = [pipe.parameter_values(f, overrides) for f in pipe.levels]
     needed = levels_needed(pipe, outputs)
-    raw = [sim.function(p) if i in needed else None for i, p in enumerate(P)]
+    # the forces and the states they come from (the adjoint starts from the states)
+    solved = [sim.function_with_states(p) if i in needed else None for i, p in enumerate(P)]
+    raw = [None if r is None else r[0] for r in solved]
     shape = next(F for F in raw if F is not None).shape
     geometry = sim.axle_geometry(P[0])
     forces = [
@@ -398,7 +400,7 @@ def scenario_gradient(
         if not active:
             continue
         seeds = ca.horzcat(*[ca.DM(adj[o]["F"][lv]) for o in active])
-        out = ca.horzsplit(sim.reverse(len(active))(p, raw[lv], seeds))
+        out = ca.horzsplit(sim.adjoint(len(active))(p, solved[lv][1], seeds))
         timings["adjoint sweeps"] += 1
         for o, g in zip(active, out, strict=True):
             grad_p[o] += np.asarray(g).ravel()

@@ -37,6 +37,7 @@ from dynapave.parameters import Parameter
 from dynapave.units import MPH, to_si
 
 from . import compiled, compiled_store
+from .adjoint import adjoint_function
 from .assembly import FORCE_SCALE
 from .library import AxleGeometry, AxleGeometryJacobian, Vehicle
 from .result import SimulationResult
@@ -154,7 +155,7 @@ class Simulator:
                 f"steps_per_checkpoint = {steps_per_checkpoint!r}: must be a positive integer"
             )
         self.steps_per_checkpoint = int(steps_per_checkpoint)
-        self._reverse: dict[int, ca.Function] = {}
+        self._reverse: dict = {}  # adjoints by size (reverse) and ("states", size) (adjoint)
         self._build(rtol, atol, max_num_steps)
 
     # ---------------------------------------------------------------- building
@@ -222,6 +223,7 @@ class Simulator:
         if not algebraic:
             z0 = ca.DM(0, 1)
         self.f_initial = ca.Function("initial", [P], [x0, z0, r0])
+        self._f_initial_state = ca.Function("initial_state", [P], [x0])
         zeros = ca.DM.zeros(m.nt)
         self._f_equilibrium_force = ca.Function(
             "equilibrium_force", [P], [m.f_tire(x0, pv, r0, zeros)]
@@ -237,9 +239,14 @@ class Simulator:
             f_out = compiled_store.function("tire_out", [xs, ss, P], [tire_out], jit_opts)
         else:
             f_out = ca.Function("tire_out", [xs, ss, P], [tire_out])
+        self._f_out = f_out
         n_out = len(grid)
         F = f_out.map(n_out)(X, ca.DM(self.distance).T, ca.repmat(P, 1, n_out))
         self.function = ca.Function("tire_forces", [P], [F], ["p"], ["tire_force"])
+        # the same forces and the states they come from, for adjoint() (vehicles.adjoint)
+        self.function_with_states = ca.Function(
+            "tire_forces_states", [P], [F, X], ["p"], ["tire_force", "states"]
+        )
         self._f_static = ca.Function("static", [P], [m.f_geometry(pv)[2]])
 
     def with_defaults(self, *, speed=None, road_scales: Mapping | None = None) -> Simulator:
@@ -264,6 +271,24 @@ class Simulator:
             with compiled.building():
                 self._reverse[n_seeds] = self.function.reverse(int(n_seeds))
         return self._reverse[n_seeds]
+
+    def adjoint(self, n_seeds: int = 1) -> ca.Function:
+        """IDAS's adjoint for ``n_seeds`` seeds of the tire forces given the states at the
+        stations: ``(p, states, seeds) -> dJ/dp``, ``states`` from
+        :attr:`function_with_states` at ``p``. Equal to :meth:`reverse`'s result to the bit,
+        without its second forward run (:mod:`vehicles.adjoint`); built once per size."""
+        key = ("states", int(n_seeds))
+        if key not in self._reverse:
+            with compiled.building():
+                self._reverse[key] = adjoint_function(
+                    self._integrator,
+                    self._f_out,
+                    self.f_initial,
+                    self._f_initial_state,
+                    self.distance,
+                    int(n_seeds),
+                )
+        return self._reverse[key]
 
     # ---------------------------------------------------------------- names
     def index(self, name: str) -> int:
