@@ -61,54 +61,42 @@ class PairRecord:
     at_fault: dict
 
 
-def _first_extreme(positions, fg: np.ndarray, reduce, runs: dict):
-    """Each node's extreme (``reduce``: ``np.maximum`` or ``np.minimum``) of the response
-    at its kept positions (:class:`coupling.peak_candidates.NodePositions`) and the first
-    position (index into ``u``) where it is reached; ``runs`` keeps each node's run
-    lengths and the positions' order between calls."""
-    r = positions.response(fg)
-    if id(positions) not in runs:
-        counts = np.diff(np.append(positions.start, r.size))
-        runs[id(positions)] = (positions, counts, np.arange(r.size))
-    _, counts, order = runs[id(positions)]
-    extreme = reduce.reduceat(r, positions.start)
-    hit = np.where(r == np.repeat(extreme, counts), order, r.size)
-    return extreme, positions.position[np.minimum.reduceat(hit, positions.start)]
-
-
 def _full_extremes(operator: PassOperator, f: np.ndarray, axles: slice):
     """The full pass's maximum and minimum per node with their first positions."""
     R = np.einsum("ju,jun->un", f[axles], operator.influence[axles])
     return R.max(axis=0), R.argmax(axis=0), R.min(axis=0), R.argmin(axis=0)
 
 
-def extremes_with_index(
-    candidates: PeakCandidates, operator: PassOperator, forces, joints, slabs, runs=None
-):
+def extremes_with_index(candidates: PeakCandidates, operator: PassOperator, forces, joints, slabs):
     """``(bottom, top, bottom_index, top_index)``, each (n_groups, n_slabs, n_nodes) with a
     group axis also without groups: the pass maximum of the response and of its negative
     (as :meth:`coupling.peak_candidates.PeakCandidates.extremes`) and the first steer
     positions reaching them (as :meth:`coupling.one_pass.PassOperator.pass_maximum` of
-    ``operator`` and of ``operator.negated()`` with ``return_index``). A slab whose
-    forces leave the candidates' bounds is searched over every position."""
-    runs = {} if runs is None else runs  # run lengths per node, kept between calls
-    shape = (len(candidates.groups), len(slabs), candidates.groups[0].upper.start.size)
+    ``operator`` and of ``operator.negated()`` with ``return_index``). The slabs within
+    the candidates' bounds are evaluated together at the candidates
+    (:meth:`coupling.peak_candidates.NodePositions.extreme_with_index`); a slab whose
+    forces leave the bounds is searched over every position."""
+    slabs = np.asarray(slabs)
+    n_u = operator.u.size
+    s = (np.asarray(joints, float)[slabs][:, None] + operator.u).ravel()
+    f = forces.at_steer(s).reshape(-1, slabs.size, n_u)  # (n_axles, n_slabs, n_u)
+    lo, hi = candidates.lo[:, None], candidates.hi[:, None]
+    covered = np.all((f >= lo) & (f <= hi), axis=(0, 2))  # per slab
+    shape = (len(candidates.groups), slabs.size, candidates.groups[0].upper.start.size)
     high, low = np.empty(shape), np.empty(shape)
     i_high, i_low = np.empty(shape, int), np.empty(shape, int)
-    for s, k in enumerate(slabs):
-        f = forces.at_steer(joints[k] + operator.u)
-        covered = candidates.covers(f)
-        for g, group in enumerate(candidates.groups):
-            if covered:
-                fg = f[group.axles]
-                high[g, s], i_high[g, s] = _first_extreme(group.upper, fg, np.maximum, runs)
-                low[g, s], i_low[g, s] = _first_extreme(group.lower, fg, np.minimum, runs)
-            else:
-                high[g, s], i_high[g, s], low[g, s], i_low[g, s] = _full_extremes(
-                    operator, f, group.axles
-                )
-            low[g, s] *= -1.0
-            progress.advance(f"slab {s + 1} of {len(slabs)}")
+    inside = np.flatnonzero(covered)
+    for g, group in enumerate(candidates.groups):
+        if inside.size:
+            fg = f[group.axles][:, inside]
+            high[g, inside], i_high[g, inside] = group.upper.extreme_with_index(fg, True)
+            low[g, inside], i_low[g, inside] = group.lower.extreme_with_index(fg, False)
+        for k in np.flatnonzero(~covered):
+            high[g, k], i_high[g, k], low[g, k], i_low[g, k] = _full_extremes(
+                operator, f[:, k], group.axles
+            )
+        low[g] *= -1.0
+        progress.advance(f"slab {slabs.size} of {slabs.size}", slabs.size)  # all at once
     return high, low, i_high, i_low
 
 
@@ -154,7 +142,6 @@ def damage_by_year_pair(
     rate_shape = (len(operator.groups), n_nodes) if grouped else (n_nodes,)
     rates = np.empty((len(MODES), faults.size, *rate_shape))
     at_fault: dict[float, PairState] = {}
-    runs: dict = {}
     for y, f in enumerate(np.asarray(faults, float)):
         f = float(f)
         if f not in at_fault:
@@ -162,7 +149,7 @@ def damage_by_year_pair(
             weights = level_weights(fault_levels, f)[0]
             forces = mix_forces(forces_by_level, weights)
             high, low, i_high, i_low = extremes_with_index(
-                candidates, operator, forces, joints, slabs, runs
+                candidates, operator, forces, joints, slabs
             )
             parts = [
                 _rate_and_gain(

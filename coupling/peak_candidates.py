@@ -112,6 +112,24 @@ class NodePositions:
             out[:, block.nodes] = (r[0] if r.shape[0] == 1 else reduce.reduce(r, axis=0)).T
         return out
 
+    def extreme_with_index(self, f: np.ndarray, largest: bool) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`extreme` (the maximum if ``largest``, else the minimum) and the first
+        position reaching it (indices into ``u``), each (n_rows, n_nodes): the positions
+        are in increasing order within a node and a repeated last position comes after
+        the position it repeats, so the first slot reaching the extreme is the first
+        position (``argmax`` and ``argmin`` return the first occurrence)."""
+        out = np.empty((f.shape[1], self.start.size))
+        index = np.empty((f.shape[1], self.start.size), int)
+        by_position = np.ascontiguousarray(f.transpose(0, 2, 1))  # (axles, n_u, n_rows)
+        pick = np.argmax if largest else np.argmin
+        for block in self.blocks:
+            r = block.response(by_position)  # (slots, m, n_rows)
+            slot = pick(r, axis=0)  # (m, n_rows)
+            m = np.arange(r.shape[1])[:, None]
+            out[:, block.nodes] = r[slot, m, np.arange(r.shape[2])[None, :]].T
+            index[:, block.nodes] = block.position.reshape(r.shape[:2])[slot, m].T
+        return out, index
+
 
 #: the numbers of positions per node the slot blocks are padded to (about 25 % apart)
 SLOT_WIDTHS = np.array([1, 2, 3, 4, 5, 6, 8, 10, 12, 15, 19, 24, 30, 38, 48, 60, 75, 94, 118])

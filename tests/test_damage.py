@@ -16,6 +16,7 @@ from pavement.damage import (
     damage_per_repetition_with_slope,
     fault_doweled,
     fault_undoweled,
+    mepdg_zero_below,
     miner_damage,
 )
 
@@ -331,3 +332,13 @@ def test_damage_with_slope_is_the_damage_to_the_bit_and_the_slope_to_rounding(la
     value, slope = damage_per_repetition_with_slope(sr, law)
     np.testing.assert_array_equal(value, damage_per_repetition(sr, law))
     np.testing.assert_allclose(slope, damage_per_repetition_slope(sr, law), rtol=1e-13)
+
+
+def test_damage_with_slope_where_the_damage_underflows():
+    """Stress ratios whose MEPDG damage underflows to 0.0 (down to the smallest positive
+    number, where SR^-C2 overflows) give value and slope 0.0, not NaN."""
+    sr = np.array([5e-324, 1e-300, 1e-3, 0.01, mepdg_zero_below(), 0.05])
+    value, slope = damage_per_repetition_with_slope(sr)
+    np.testing.assert_array_equal(value, damage_per_repetition(sr))
+    assert np.all(value[:5] == 0.0) and value[5] > 0.0
+    assert np.all(slope[:5] == 0.0) and slope[5] > 0.0

@@ -3,6 +3,8 @@ its vector-Jacobian product for several outputs at once: the same numbers as the
 chain (coupling.life), the same maximising positions as the full pass (ties broken the same
 way), and the products of the per-output sweep to rounding."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from support.synthetic_pass import JOINTS, forces_with, operator_with
@@ -71,6 +73,33 @@ def test_maximising_positions_are_the_full_pass_positions_bit_for_bit(groups, pl
         np.testing.assert_array_equal(g, w)
     if plateau:
         assert np.all(got[2][..., 5] == 0)  # the first position of an all-zero pass
+
+
+@pytest.mark.parametrize("groups", GROUPS)
+def test_slabs_outside_the_bounds_are_searched_over_every_position(groups):
+    """Candidates built for one force history; another, larger on some slabs only: the
+    slabs within the bounds come from the candidates, the others from the full pass,
+    both equal to the full pass's maxima and positions."""
+    op = operator_with(groups=groups)
+    built_for = forces_with(0)
+    slabs = op.slabs(built_for, JOINTS, skip_slabs=2)
+    candidates = PeakCandidates.build(op, *force_bounds([built_for], op, JOINTS, slabs))
+    force = built_for.force.copy()
+    beyond = built_for.distance > JOINTS[slabs[-1]] - 1.0  # the last slab's stretch
+    force[:, beyond] *= 1.3
+    forces = dataclasses.replace(built_for, force=force)
+    s = (JOINTS[slabs][:, None] + op.u).ravel()
+    f = forces.at_steer(s).reshape(-1, slabs.size, op.u.size)
+    inside = [candidates.covers(f[:, k]) for k in range(slabs.size)]
+    assert any(inside) and not all(inside)
+    got = extremes_with_index(candidates, op, forces, JOINTS, slabs)
+    bottom, i_bottom = op.pass_maximum(forces, JOINTS, slabs, return_index=True)
+    top, i_top = op.negated().pass_maximum(forces, JOINTS, slabs, return_index=True)
+    want = (bottom, top, i_bottom, i_top)
+    if groups is None:
+        want = tuple(a[None] for a in want)
+    for g, w in zip(got, want, strict=True):
+        np.testing.assert_array_equal(g, w)
 
 
 @pytest.mark.parametrize("groups", GROUPS)

@@ -209,13 +209,16 @@ def damage_per_repetition_with_slope(
     """``(value, slope)``: :func:`damage_per_repetition` (the same numbers to the bit) and
     its slope d(1/N)/d(SR) (:func:`damage_per_repetition_slope`, equal to rounding) from
     one evaluation of the law (numpy arrays): MEPDG's power ``SR^-C2`` is computed once,
-    the slope is ``ln10 C1 C2 SR^-C2 / SR / N``."""
+    the slope is ``ln10 C1 C2 SR^-C2 / SR / N``. Stress ratios at or below
+    :func:`mepdg_zero_below` (no tension, or a damage that underflows to 0.0) give 0.0
+    for both without evaluating the law (``exp`` of a huge negative number is many times
+    slower than of a moderate one)."""
     law = _check_law(law)
     sr = np.asarray(as_numeric(stress_ratio, "stress_ratio"), dtype=float)
     if law != "mepdg":
         value = damage_per_repetition(sr, law, C1=C1, C2=C2, offset=offset)
         return value, damage_per_repetition_slope(sr, law, C1=C1, C2=C2, offset=offset)
-    positive = sr > 0
+    positive = sr > mepdg_zero_below(C1, C2, offset)
     safe = np.where(positive, sr, 1.0)
     power = np.power(safe, -C2)
     value = power * C1  # then the operations of damage_per_repetition, in its order
