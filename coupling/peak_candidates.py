@@ -113,21 +113,25 @@ class NodePositions:
         return out
 
     def extreme_with_index(self, f: np.ndarray, largest: bool) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`extreme` (the maximum if ``largest``, else the minimum) and the first
-        position reaching it (indices into ``u``), each (n_rows, n_nodes): the positions
-        are in increasing order within a node and a repeated last position comes after
-        the position it repeats, so the first slot reaching the extreme is the first
-        position (``argmax`` and ``argmin`` return the first occurrence)."""
+        """:meth:`extreme` (the maximum if ``largest``, else the minimum; the same
+        numbers) and the first position reaching it (indices into ``u``), each (n_rows,
+        n_nodes): the positions are in increasing order within a node and a repeated
+        last position comes after the position it repeats, so the first slot holding the
+        extreme is the first position."""
         out = np.empty((f.shape[1], self.start.size))
         index = np.empty((f.shape[1], self.start.size), int)
         by_position = np.ascontiguousarray(f.transpose(0, 2, 1))  # (axles, n_u, n_rows)
-        pick = np.argmax if largest else np.argmin
+        reduce = np.maximum if largest else np.minimum
         for block in self.blocks:
             r = block.response(by_position)  # (slots, m, n_rows)
-            slot = pick(r, axis=0)  # (m, n_rows)
-            m = np.arange(r.shape[1])[:, None]
-            out[:, block.nodes] = r[slot, m, np.arange(r.shape[2])[None, :]].T
-            index[:, block.nodes] = block.position.reshape(r.shape[:2])[slot, m].T
+            extreme = r[0] if r.shape[0] == 1 else reduce.reduce(r, axis=0)
+            slot = np.zeros(extreme.shape, np.intp)
+            for k in range(r.shape[0] - 1, 0, -1):  # the last equal slot written first
+                np.copyto(slot, k, where=r[k] == extreme)
+            np.copyto(slot, 0, where=r[0] == extreme)
+            out[:, block.nodes] = extreme.T
+            columns = np.arange(r.shape[1])[:, None]
+            index[:, block.nodes] = block.position.reshape(r.shape[:2])[slot, columns].T
         return out, index
 
 
