@@ -18,27 +18,52 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
-Result (three runs at load average 4-6): gradient / forward 3.2-4.7 for one output,
-4.1-4.8 for three (gradient 5.3-5.9 s and 6.1-7.0 s CPU, forward 1.27-1.66 s); before
+Result now (best of 4 calls per figure, CPU s, load average 2.5-5 on the 2 cores, the
+forward 1.06-1.13 s): one output 4.3 s = 3.8-4.1 forward evaluations, three outputs
+6.1 s = 5.4-5.7; the code before this round, run in the same session: 4.8 s (4.3) and
+5.9 s (5.3) (see the A/B figures below). Earlier: 3.2-4.7 for one output and 4.1-4.8 for
+three at load average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass
 6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
-Where a gradient's time goes now (base case, CPU s, compiled, load average 3-8; the
-forward 1.2-1.4 s): one output (slab damage) 4.5 s = forces 0.4 (the 2 fault levels
-the outputs use) + post-processing 1.1 (the two-mode pass with maximising positions
-and the fatigue slope 1.05, the products 0.25) + IDAS adjoint 3.05 (2 sweeps); three
-outputs 6.5 s = forces 0.75 (3 levels: the aggregate load at the scenario's 0.5 in
-fault, which sits on a level, also needs the level below for its fault derivative) +
-post-processing 1.6 + IDAS 4.1. The IDAS sweeps are now two thirds of it and set the
-floor: one sweep with one seed costs 1.6-1.8 s CPU against 0.21 s for the forward run
-of that level, of which 0.47 s is CasADi's forward re-integration with taping (a seed
-at the first station only), 0.78 s the backward integration to the start with the 33
-parameter quadratures under error control (a seed at the last station only), and
-0.38 s the restarts of the backward problem at each of the 1654 stations where the
-seed is nonzero (IDAReInitB, order 1 again). Two sweeps alone are 2.4-2.6 forward
-evaluations, so the target 2.5 is not reached at this tolerance.
+Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
+fault levels the outputs use, with their states) + post-processing 0.8-1.0 (the fatigue
+law and its slope 0.39, the pass with the maximising positions 0.19, the products 0.21,
+the stress ratios 0.07) + IDAS adjoint 2.8-3.0 (2 sweeps of 1.35-1.5 s). One sweep is
+IDAS's taped forward run (0.25 s, 57 800 steps, 12 % above the untaped run) and its
+backward sweep with 33 parameter quadratures, about 150 000-160 000 steps: 2.8 times the
+forward's, because the backward problem restarts (order 1, an initial step of about
+2e-9 m from IDAS's own estimate) at each of the 1654 stations with a nonzero seed, and
+between restarts its error test sees adjoint components near the absolute tolerance
+(scaling the seeds up by 100 costs 24 % more, down by 100 saves 28 %: the effective
+tolerance, not done). About 15 % of a sweep's CPU is CasADi's timing of every call of
+the DAE functions (``clock_gettime`` system calls and a mutex, ``perf``), which no
+option switches off in CasADi 3.8 (``record_time`` changes nothing). At this
+tolerance the two sweeps alone are 2.5-2.8 forward evaluations: the target 2.5 is not
+reached.
 
 Tried and kept:
 
+- the adjoint sweep starts from the forward run's states (``Simulator.adjoint``,
+  :mod:`vehicles.adjoint`): CasADi's reverse mode of the whole force function evaluated
+  the graph's forward part again before the integrator's own taped run, so each sweep
+  integrated forward twice; now the states at the stations come with the forces
+  (``Simulator.function_with_states``) and the sweep runs the output function's
+  product at them, IDAS's adjoint and the equilibrium's product. The same derivatives
+  to the bit (tested), 0.2-0.35 s less per sweep (A/B in one process, 3 calls each,
+  load 2.7: 3 seeds 2.13-2.63 s against 2.44-2.67 s, 2 seeds 1.78-1.92 s against
+  2.09-2.35 s; the forward run of that level 0.23-0.27 s);
+- the gradient's pass over all slabs within the candidates' bounds at once (the slot
+  blocks of :mod:`coupling.peak_candidates`, the extreme by the forward pass's own
+  reduction, the first slot holding it by comparisons;
+  ``NodePositions.extreme_with_index``) instead of a segment search per slab: 22 ms ->
+  8 ms per fault state (the forward pass: 4 ms), damage_by_year_pair 0.93-1.0 s ->
+  0.68-0.74 s, the same numbers and positions to the bit (tested, also with slabs
+  outside the bounds). ``np.argmax`` along the slot axis was slower (12-15 ms: it
+  copies the block);
+- the fatigue law's slope skips the stress ratios whose damage underflows to 0.0
+  (``mepdg_zero_below``), like the forward's law: the same values, and 0.0 instead of
+  NaN where ``SR^-C2`` overflows (gain 0.03 s: the 53 % of entries alive set the cost,
+  one ``pow`` and one ``exp`` each);
 - the gradient's pass at the candidate steer positions (:mod:`coupling.peak_candidates`),
   both cracking modes from one pass, the maximising positions the first among the
   candidates (the full pass's, ties broken the same way, tested);
@@ -69,7 +94,23 @@ Tried and dropped (one sweep, one seed, CPU s, against 1.6-1.8 s):
   Hermite interpolation of the forward states (equal within the noise);
 - a looser tolerance for the adjoint sweep only (rtol 1e-6: 0.90 s, derivatives moved by
   3e-4 relative): a change of accuracy, not of speed; not done;
-- compile flags for the adjoint (``-O1``): no difference measurable at load 6.
+- compile flags for the adjoint (``-O1``): no difference measurable at load 6;
+- backward quadratures only for the parameters in ``wrt``: CasADi integrates a
+  quadrature for every entry of the DAE's ``p`` (and of ``u``, so controls are no way
+  around it). With the other 23 parameters behind ``casadi.stop_diff`` in a second
+  adjoint model (compiled once per ``wrt`` set and seed count, the taped forward run
+  the same to the bit) a sweep took 1.29 s against 1.36 s (5 %; steps 150 400 against
+  162 200), derivatives moved by 2.6e-5; with the others as constants of the model (a
+  new compile for every parameter value) 1.21 s (12 %). Without error control on the
+  quadratures at all: 1.31 s. The quadratures are not what the backward sweep's steps
+  follow; not kept for 0.07 s a sweep and a compile per ``wrt`` set;
+- other linear solvers again, for the taped and backward runs: ``symbolicqr`` 2.0x,
+  ``lapackqr`` 1.4x the default ``qr`` (quick case);
+- the aggregate load's seed in its own sweep (its 102 stations with seeds): 0.98 s
+  alone against 0.1 s more in the stacked sweep (1.97 s with 3 seeds, 1.88 s with 2);
+- the fatigue law with its slope on the alive entries only (compressed) or in blocks
+  of one gradient level: within the noise of the whole-array form (0.33-0.35 s for the
+  30 calls), which is bound by its ``pow`` and ``exp``.
 
 First gradient on a fresh machine (empty compiled-model cache): compiling the adjoint
 takes 3.7 s of compiler CPU for one seed and 8.1 s for three (the two gradients of this

@@ -20,13 +20,15 @@ the maximum is attained at a single position (generic), and a valid subgradient
 where two positions tie. The vector-Jacobian product through IDAS is CasADi's
 reverse mode (adjoint sensitivities), one backward sweep per fault level that some
 output uses, for all outputs at once, so the cost does not grow with the number of
-parameters (it grows with the number of outputs). The sweep never re-integrates the
-forward problem (one checkpoint interval, :class:`vehicles.Simulator`), is built once
-per Simulator and, with ``jit``, runs compiled C. The post-processing's pass runs both
+parameters (it grows with the number of outputs). The sweep starts from the states of
+the forward run that gave the forces (``Simulator.function_with_states`` and
+``Simulator.adjoint``: IDAS's taped run is the only other forward integration, one
+checkpoint interval, :class:`vehicles.Simulator`), is built once per Simulator and, with
+``jit``, runs compiled C. The post-processing's pass runs both
 cracking modes at the candidate steer positions, and the outputs' products through it
 are taken together (:mod:`coupling.mode_pair_adjoint`); only the fault levels the
-outputs depend on are simulated. About 3.2-4.8 forward evaluations on the base case,
-two thirds of it the IDAS sweeps (``benchmarks/bench_gradient.py``).
+outputs depend on are simulated. About 4 forward evaluations on the base case, two
+thirds of it the IDAS sweeps (``benchmarks/bench_gradient.py``).
 
 With lateral wander (:mod:`coupling.wander`) the damage is the weighted sum over the
 points' passes, and so is its adjoint: each point's life stages are differentiated with
