@@ -18,12 +18,13 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
-Result now (best of 4 calls per figure, CPU s, load average 2.5-5 on the 2 cores, the
-forward 1.06-1.13 s): one output 4.3 s = 3.8-4.1 forward evaluations, three outputs
-6.1 s = 5.4-5.7; the code before this round, run in the same session: 4.8 s (4.3) and
-5.9 s (5.3) (see the A/B figures below). Earlier: 3.2-4.7 for one output and 4.1-4.8 for
-three at load average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass
-6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
+Result now (CPU, best of 4 calls per figure, the code before this round run in the same
+session, alternating, load average 2.6-4.7 on the 2 cores): one output 4.05-4.56 s =
+3.88-3.90 forward evaluations (forward 1.04-1.18 s; before 4.77-4.87 s = 4.43-4.68),
+three outputs 5.39-6.0 s = 5.10-5.19 (before 5.78-6.34 s = 5.37-6.10). This script, same
+session: 3.4-4.1 and 5.2-5.4. Earlier: 3.2-4.7 for one output and 4.1-4.8 for three at
+load average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass 6.9 and
+7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
 Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
 fault levels the outputs use, with their states) + post-processing 0.8-1.0 (the fatigue
@@ -116,7 +117,8 @@ First gradient on a fresh machine (empty compiled-model cache): compiling the ad
 takes 3.7 s of compiler CPU for one seed and 8.1 s for three (the two gradients of this
 benchmark each compile their size once), 3.9 s and 8.3 s CPU more than a warm call; at
 load average 5-6 the first calls took 1.4 s and 8.8 s more wall time than the calls
-after them in this benchmark.
+after them in this benchmark; with the adjoint from the states (load average 5-8) 6.1 s
+and 6.4 s more (the pipeline build compiling the truck: 11.3 s).
 """
 
 import sys
