@@ -21,10 +21,10 @@ the best of ``REPEAT`` calls.
 Result now (CPU, best of 4 calls per figure, the code before this round run in the same
 session, alternating, load average 2.6-4.7 on the 2 cores): one output 4.05-4.56 s =
 3.88-3.90 forward evaluations (forward 1.04-1.18 s; before 4.77-4.87 s = 4.43-4.68),
-three outputs 5.39-6.0 s = 5.10-5.19 (before 5.78-6.34 s = 5.37-6.10). This script, same
-session: 3.4-4.1 and 5.2-5.4. Earlier: 3.2-4.7 for one output and 4.1-4.8 for three at
-load average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass 6.9 and
-7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
+three outputs 5.39-6.0 s = 5.10-5.19 (before 5.78-6.34 s = 5.37-6.10). This script,
+five runs at load average 3-8: 3.1-4.7 and 3.9-5.4. Earlier: 3.2-4.7 for one output and
+4.1-4.8 for three at load average 4-6; 4.55 and 6.15 on a quiet machine; before the
+candidate pass 6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
 Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
 fault levels the outputs use, with their states) + post-processing 0.8-1.0 (the fatigue
@@ -79,13 +79,15 @@ Tried and kept:
 - only the fault levels the outputs depend on simulated (weight or weight derivative
   nonzero): 2 of 4 for the slab outputs, 3 with the aggregate load;
 - from before: the adjoint seeds of all outputs stacked into one sweep per level
-  (``Simulator.reverse(n)``; 0.67 s against 0.89 s for three one-seed sweeps on 8
-  slabs), levels without seeds skipped, one checkpoint interval for the whole run.
+  (``Simulator.reverse(n)``, now ``Simulator.adjoint(n)``; 0.67 s against 0.89 s for
+  three one-seed sweeps on 8 slabs), levels without seeds skipped, one checkpoint
+  interval for the whole run.
 
-Post-processing 8.1 s -> 1.1 s (one output) and 1.6 s (three), the same values to the
-bit and adjoints equal to 1e-14 relative to the per-output chain.
+Post-processing 8.1 s -> 1.1 s (one output) and 1.6 s (three), now 0.8-1.0 s and
+1.06-1.4 s, the same values to the bit and adjoints equal to 1e-14 relative to the per-output chain.
 
-Tried and dropped (one sweep, one seed, CPU s, against 1.6-1.8 s):
+Tried and dropped (one sweep, one seed, CPU s; the first five against 1.6-1.8 s, the
+others against this round's sweep):
 
 - forward sensitivities instead of the adjoint (10 directions, no restarts at the
   stations): 4.5 s per level, and 23 s to build;
