@@ -104,7 +104,17 @@ def _rate_and_gain(peak, thermal, shares, modulus_of_rupture: float, law: str, n
     """Damage per pass (:func:`coupling.life.damage_per_pass`, the same numbers) and its
     derivative in each peak per unit derivative of the damage per pass (``gain``)."""
     ratio = combined_stress_ratio(peak, thermal, modulus_of_rupture)
-    per_repetition, slope = damage.damage_per_repetition_with_slope(ratio, law=law)
+    if str(law).lower() == "mepdg":  # one gradient level at a time, in place (the same numbers)
+        if np.isnan(ratio).any():
+            raise ValueError("stress_ratio: contains NaN")
+        per_repetition, slope = np.empty_like(ratio), ratio
+        blocks = ratio.reshape(-1, *ratio.shape[-2:])
+        values = per_repetition.reshape(blocks.shape)
+        zero_below, mask = damage.mepdg_zero_below(), np.empty(ratio.shape[-2:], bool)
+        for block, value in zip(blocks, values, strict=True):
+            damage.mepdg_damage_with_slope_in_place(block, value, zero_below=zero_below, mask=mask)
+    else:
+        per_repetition, slope = damage.damage_per_repetition_with_slope(ratio, law=law)
     rate = pass_average(per_repetition, shares)
     gain = np.einsum("b,...bsn->...sn", np.asarray(shares, float), slope)
     gain /= n_slabs * modulus_of_rupture

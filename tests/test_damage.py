@@ -16,6 +16,7 @@ from pavement.damage import (
     damage_per_repetition_with_slope,
     fault_doweled,
     fault_undoweled,
+    mepdg_damage_with_slope_in_place,
     mepdg_zero_below,
     miner_damage,
 )
@@ -332,6 +333,17 @@ def test_damage_with_slope_is_the_damage_to_the_bit_and_the_slope_to_rounding(la
     value, slope = damage_per_repetition_with_slope(sr, law)
     np.testing.assert_array_equal(value, damage_per_repetition(sr, law))
     np.testing.assert_allclose(slope, damage_per_repetition_slope(sr, law), rtol=1e-13)
+
+
+def test_damage_with_slope_in_place_is_the_same_to_the_bit():
+    rng = np.random.default_rng(2)
+    sr = np.concatenate([[-0.3, 0.0, 5e-324, 1e-3, mepdg_zero_below()], rng.uniform(-1, 1.4, 500)])
+    want = damage_per_repetition_with_slope(sr)
+    ratio, value = sr.reshape(5, -1).copy(), np.empty((5, 101))
+    got = mepdg_damage_with_slope_in_place(ratio, value, mask=np.empty((5, 101), bool))
+    assert got[0] is value and got[1] is ratio  # the damage in value, the slope in place
+    np.testing.assert_array_equal(value.ravel(), want[0])
+    np.testing.assert_array_equal(ratio.ravel(), want[1])
 
 
 def test_damage_with_slope_where_the_damage_underflows():

@@ -46,6 +46,7 @@ __all__ = [
     "damage_per_repetition_slope",
     "damage_per_repetition_with_slope",
     "mepdg_damage_in_place",
+    "mepdg_damage_with_slope_in_place",
     "mepdg_zero_below",
     "miner_damage",
     "cumulative_miner_damage",
@@ -175,6 +176,34 @@ def mepdg_damage_in_place(
     np.exp(sr, out=sr)
     np.copyto(sr, 0.0, where=dead)
     return sr
+
+
+def mepdg_damage_with_slope_in_place(
+    sr: np.ndarray, value: np.ndarray, *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0, zero_below=None,
+    mask=None,
+):  # fmt: skip
+    """:func:`damage_per_repetition_with_slope` of the MEPDG law for a float array ``sr``
+    without temporaries: the damage written into ``value`` (shaped like ``sr``), the
+    slope into ``sr`` itself, the same numbers (the same operations in the same order).
+    ``zero_below`` and ``mask`` as for :func:`mepdg_damage_in_place`."""
+    if zero_below is None:
+        zero_below = mepdg_zero_below(C1, C2, offset)
+    if mask is None or np.ndim(sr) == 0:
+        dead = ~np.greater(sr, zero_below)
+    else:
+        dead = np.greater(sr, zero_below, out=mask)
+        np.logical_not(dead, out=dead)
+    np.copyto(sr, 1.0, where=dead)
+    np.power(sr, -C2, out=value)  # SR^-C2
+    np.divide(value, sr, out=sr)  # SR^-C2 / SR, for the slope
+    value *= C1
+    value += offset
+    value *= -_LN10
+    np.exp(value, out=value)
+    np.copyto(value, 0.0, where=dead)
+    sr *= _LN10 * C1 * C2
+    sr *= value
+    return value, sr
 
 
 def _power_of_two(x) -> bool:
