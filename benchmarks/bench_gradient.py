@@ -27,9 +27,9 @@ five runs at load average 3-8: 3.1-4.7 and 3.9-5.4. Earlier: 3.2-4.7 for one out
 candidate pass 6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
 Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
-fault levels the outputs use, with their states) + post-processing 0.8-1.0 (the fatigue
-law and its slope 0.39, the pass with the maximising positions 0.19, the products 0.21,
-the stress ratios 0.07) + IDAS adjoint 2.8-3.0 (2 sweeps of 1.35-1.5 s). One sweep is
+fault levels the outputs use, with their states) + post-processing 0.7-0.9 (the fatigue
+law and its slope 0.25-0.3, the pass with the maximising positions 0.19, the products
+0.21, the stress ratios 0.07) + IDAS adjoint 2.8-3.0 (2 sweeps of 1.35-1.5 s). One sweep is
 IDAS's taped forward run (0.25 s, 57 800 steps, 12 % above the untaped run) and its
 backward sweep with 33 parameter quadratures, about 150 000-160 000 steps: 2.8 times the
 forward's, because the backward problem restarts (order 1, an initial step of about
@@ -63,8 +63,10 @@ Tried and kept:
   copies the block);
 - the fatigue law's slope skips the stress ratios whose damage underflows to 0.0
   (``mepdg_zero_below``), like the forward's law: the same values, and 0.0 instead of
-  NaN where ``SR^-C2`` overflows (gain 0.03 s: the 53 % of entries alive set the cost,
-  one ``pow`` and one ``exp`` each);
+  NaN where ``SR^-C2`` overflows; in the gradient's pass one gradient level at a time in
+  place, with no temporaries (``mepdg_damage_with_slope_in_place``, the same numbers to
+  the bit): 0.29 s -> 0.25 s for the 30 calls, damage_by_year_pair 0.68-0.74 s -> 0.52 s
+  (the 53 % of entries alive set the cost, one ``pow`` and one ``exp`` each);
 - the gradient's pass at the candidate steer positions (:mod:`coupling.peak_candidates`),
   both cracking modes from one pass, the maximising positions the first among the
   candidates (the full pass's, ties broken the same way, tested);
@@ -111,9 +113,10 @@ others against this round's sweep):
   ``lapackqr`` 1.4x the default ``qr`` (quick case);
 - the aggregate load's seed in its own sweep (its 102 stations with seeds): 0.98 s
   alone against 0.1 s more in the stacked sweep (1.97 s with 3 seeds, 1.88 s with 2);
-- the fatigue law with its slope on the alive entries only (compressed) or in blocks
-  of one gradient level: within the noise of the whole-array form (0.33-0.35 s for the
-  30 calls), which is bound by its ``pow`` and ``exp``.
+- the fatigue law with its slope on the alive entries only (compressed), or the
+  whole-array function called per gradient level: within the noise of the whole-array
+  form (0.33-0.35 s for the 30 calls); it is bound by its ``pow`` and ``exp``, and only
+  the temporaries' passes could go.
 
 First gradient on a fresh machine (empty compiled-model cache): compiling the adjoint
 takes 3.7 s of compiler CPU for one seed and 8.1 s for three (the two gradients of this
