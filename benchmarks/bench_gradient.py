@@ -18,16 +18,19 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
-Result now (CPU, best of 4 calls per figure, the code before this round run in the same
-session, alternating, load average 2.6-4.7 on the 2 cores): one output 4.05-4.56 s =
-3.88-3.90 forward evaluations (forward 1.04-1.18 s; before 4.77-4.87 s = 4.43-4.68),
-three outputs 5.39-6.0 s = 5.10-5.19 (before 5.78-6.34 s = 5.37-6.10). This script,
-five runs at load average 3-8: 3.1-4.7 and 3.9-5.4. Earlier: 3.2-4.7 for one output and
-4.1-4.8 for three at load average 4-6; 4.55 and 6.15 on a quiet machine; before the
-candidate pass 6.9 and 7.8 on a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
+Result now (CPU, best of 4 calls per figure, the code before this round run right after
+in the same session, load average 3.3-3.4 on the 2 cores): one output 3.96 s = 3.84
+forward evaluations (forward 1.03 s; before 4.55 s = 4.16), three outputs 4.75 s = 4.60
+(before 5.82 s = 5.32); post-processing 0.65 s and 0.73 s (before 1.07 s and 1.23 s),
+IDAS adjoint 2.88 s and 3.40 s (before 3.06 s and 3.77 s). Earlier in the session, with
+part of the changes, at load 2.6-4.7: 3.88-3.90 and 5.10-5.19 against 4.43-4.68 and
+5.37-6.10 before. This script, final code, two runs at load average 2.3-3.3: 3.64-4.01
+and 4.56-5.30. Earlier rounds: 3.2-4.7 for one output and 4.1-4.8 for three at load
+average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass 6.9 and 7.8 on
+a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
 Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
-fault levels the outputs use, with their states) + post-processing 0.7-0.9 (the fatigue
+fault levels the outputs use, with their states) + post-processing 0.65-0.9 (the fatigue
 law and its slope 0.25-0.3, the pass with the maximising positions 0.19, the products
 0.21, the stress ratios 0.07) + IDAS adjoint 2.8-3.0 (2 sweeps of 1.35-1.5 s). One sweep is
 IDAS's taped forward run (0.25 s, 57 800 steps, 12 % above the untaped run) and its
