@@ -107,6 +107,7 @@ def _rate_and_gain(peak, thermal, shares, modulus_of_rupture: float, law: str, n
     if str(law).lower() == "mepdg":  # one gradient level at a time, in place (the same numbers)
         if np.isnan(ratio).any():
             raise ValueError("stress_ratio: contains NaN")
+        ratio = np.ascontiguousarray(ratio)  # (it is): the blocks below are views of it
         per_repetition, slope = np.empty_like(ratio), ratio
         blocks = ratio.reshape(-1, *ratio.shape[-2:])
         values = per_repetition.reshape(blocks.shape)
