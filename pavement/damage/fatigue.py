@@ -46,6 +46,7 @@ __all__ = [
     "damage_per_repetition_slope",
     "damage_per_repetition_with_slope",
     "mepdg_damage_in_place",
+    "mepdg_damage_with_slope_in_place",
     "mepdg_zero_below",
     "miner_damage",
     "cumulative_miner_damage",
@@ -177,6 +178,34 @@ def mepdg_damage_in_place(
     return sr
 
 
+def mepdg_damage_with_slope_in_place(
+    sr: np.ndarray, value: np.ndarray, *, C1=MEPDG_C1, C2=MEPDG_C2, offset=0.0, zero_below=None,
+    mask=None,
+):  # fmt: skip
+    """:func:`damage_per_repetition_with_slope` of the MEPDG law for a float array ``sr``
+    without temporaries: the damage written into ``value`` (shaped like ``sr``), the
+    slope into ``sr`` itself, the same numbers (the same operations in the same order).
+    ``zero_below`` and ``mask`` as for :func:`mepdg_damage_in_place`."""
+    if zero_below is None:
+        zero_below = mepdg_zero_below(C1, C2, offset)
+    if mask is None or np.ndim(sr) == 0:
+        dead = ~np.greater(sr, zero_below)
+    else:
+        dead = np.greater(sr, zero_below, out=mask)
+        np.logical_not(dead, out=dead)
+    np.copyto(sr, 1.0, where=dead)
+    np.power(sr, -C2, out=value)  # SR^-C2
+    np.divide(value, sr, out=sr)  # SR^-C2 / SR, for the slope
+    value *= C1
+    value += offset
+    value *= -_LN10
+    np.exp(value, out=value)
+    np.copyto(value, 0.0, where=dead)
+    sr *= _LN10 * C1 * C2
+    sr *= value
+    return value, sr
+
+
 def _power_of_two(x) -> bool:
     return x > 0 and math.isfinite(x) and math.frexp(x)[0] == 0.5
 
@@ -209,13 +238,16 @@ def damage_per_repetition_with_slope(
     """``(value, slope)``: :func:`damage_per_repetition` (the same numbers to the bit) and
     its slope d(1/N)/d(SR) (:func:`damage_per_repetition_slope`, equal to rounding) from
     one evaluation of the law (numpy arrays): MEPDG's power ``SR^-C2`` is computed once,
-    the slope is ``ln10 C1 C2 SR^-C2 / SR / N``."""
+    the slope is ``ln10 C1 C2 SR^-C2 / SR / N``. Stress ratios at or below
+    :func:`mepdg_zero_below` (no tension, or a damage that underflows to 0.0) give 0.0
+    for both without evaluating the law (``exp`` of a huge negative number is many times
+    slower than of a moderate one)."""
     law = _check_law(law)
     sr = np.asarray(as_numeric(stress_ratio, "stress_ratio"), dtype=float)
     if law != "mepdg":
         value = damage_per_repetition(sr, law, C1=C1, C2=C2, offset=offset)
         return value, damage_per_repetition_slope(sr, law, C1=C1, C2=C2, offset=offset)
-    positive = sr > 0
+    positive = sr > mepdg_zero_below(C1, C2, offset)
     safe = np.where(positive, sr, 1.0)
     power = np.power(safe, -C2)
     value = power * C1  # then the operations of damage_per_repetition, in its order
