@@ -157,14 +157,7 @@ def mepdg_damage_in_place(
     negative number is many times slower than of a moderate one); the others go through
     the same operations in the same order. ``mask``: a boolean array shaped like ``sr``
     to work in (optional)."""
-    if zero_below is None:
-        zero_below = mepdg_zero_below(C1, C2, offset)
-    if mask is None or np.ndim(sr) == 0:
-        dead = ~np.greater(sr, zero_below)
-    else:
-        dead = np.greater(sr, zero_below, out=mask)
-        np.logical_not(dead, out=dead)
-    np.copyto(sr, 1.0, where=dead)
+    dead = _set_aside_dead(sr, zero_below, mask, C1, C2, offset)
     np.power(sr, -C2, out=sr)
     if np.ndim(C1) == 0 and np.ndim(offset) == 0 and offset == 0.0 and _power_of_two(C1):
         sr *= C1 * -_LN10  # exact: x C1 is exact, so (x C1)(-ln10) = x (C1 (-ln10))
@@ -186,14 +179,7 @@ def mepdg_damage_with_slope_in_place(
     without temporaries: the damage written into ``value`` (shaped like ``sr``), the
     slope into ``sr`` itself, the same numbers (the same operations in the same order).
     ``zero_below`` and ``mask`` as for :func:`mepdg_damage_in_place`."""
-    if zero_below is None:
-        zero_below = mepdg_zero_below(C1, C2, offset)
-    if mask is None or np.ndim(sr) == 0:
-        dead = ~np.greater(sr, zero_below)
-    else:
-        dead = np.greater(sr, zero_below, out=mask)
-        np.logical_not(dead, out=dead)
-    np.copyto(sr, 1.0, where=dead)
+    dead = _set_aside_dead(sr, zero_below, mask, C1, C2, offset)
     np.power(sr, -C2, out=value)  # SR^-C2
     np.divide(value, sr, out=sr)  # SR^-C2 / SR, for the slope
     value *= C1
@@ -204,6 +190,21 @@ def mepdg_damage_with_slope_in_place(
     sr *= _LN10 * C1 * C2
     sr *= value
     return value, sr
+
+
+def _set_aside_dead(sr, zero_below, mask, C1, C2, offset):
+    """The ratios at or below ``zero_below`` (default :func:`mepdg_zero_below`), whose
+    damage is exactly 0.0, as a boolean array (in ``mask`` if given); they are set to 1.0
+    in ``sr`` so the law runs on harmless values there."""
+    if zero_below is None:
+        zero_below = mepdg_zero_below(C1, C2, offset)
+    if mask is None or np.ndim(sr) == 0:
+        dead = ~np.greater(sr, zero_below)
+    else:
+        dead = np.greater(sr, zero_below, out=mask)
+        np.logical_not(dead, out=dead)
+    np.copyto(sr, 1.0, where=dead)
+    return dead
 
 
 def _power_of_two(x) -> bool:
