@@ -25,10 +25,9 @@ from coupling.one_pass import AxleForces, PassOperator, aggregate_force
 from coupling.point_threads import map_points
 from coupling.regions import node_areas, region_fractions
 from coupling.repetitions import RepetitionGroups
-from coupling.run_size import STATE_ABOVE, check_memory
 from coupling.tensor_pass import TensorPassOperator
+from coupling.truck_side import TruckSide, forces_at_levels
 from coupling.wander import WanderPasses, combine_lives, with_wander_damage
-from dynapave.units import INCH
 from pavement.damage import area_weighted_mean
 
 Progress = Callable[[str], None]
@@ -81,22 +80,16 @@ class Pipeline:
         """Build the scenario's models; ``rtol``/``atol`` override IDAS's defaults;
         ``jit``: the truck model as compiled C (default: when a C compiler works; cached,
         see :mod:`vehicles.compiled`)."""
-        timings: dict[str, float] = {}
-        t = time.perf_counter()
-        size = check_memory(scenario)  # before any work: will it fit?
-        if size.bytes > STATE_ABOVE:
-            say(f"memory estimate {size.text()}")
-        case = setup.Case.from_scenario(scenario)
-        passes = life.passes_per_year(case.vehicles_per_day, case.growth_rate, case.years)
-        faults = case.fault_history(passes)
-        levels = limits.case_fault_levels(case, faults, say)  # the model's limits
-        say("1/5 road profile")
-        profile = case.profile()
-        say(f"2/5 truck model ({case.vehicle_label})")
-        vehicle = case.vehicle()
-        sim = case.simulator(vehicle, profile, rtol=rtol, atol=atol, jit=jit)
-        timings["profile and truck model"] = time.perf_counter() - t
-        return cls.assemble(case, profile, vehicle, sim, say, timings, levels=levels)
+        truck = TruckSide.build(scenario, say, rtol=rtol, atol=atol, jit=jit)
+        return cls.assemble(
+            truck.case,
+            truck.profile,
+            truck.vehicle,
+            truck.simulator,
+            say,
+            truck.timings,
+            levels=truck.fault_levels,
+        )
 
     @classmethod
     def assemble(
@@ -187,16 +180,7 @@ class Pipeline:
 
     def forces(self, say: Progress = lambda m: None) -> list[AxleForces]:
         """Tire forces of every axle at each fault level."""
-        t = time.perf_counter()
-        say(f"4/5 truck forces at {len(self.levels)} fault level(s)")
-        out = []
-        with progress.stage(say, "4/5 truck forces", len(self.levels)):
-            for i, f in enumerate(self.levels):
-                progress.note(f"fault level {f / INCH:.3g} in ({i + 1} of {len(self.levels)})")
-                out.append(AxleForces.from_simulation(self.simulator.run(**self._overrides(f))))
-                progress.advance()
-        self.timings["truck forces"] = time.perf_counter() - t
-        return out
+        return forces_at_levels(self.simulator, self.levels, self._overrides, self.timings, say)
 
     def pass_steps(self) -> int:
         """Slab passes the service life evaluates (the progress of stage 5): per distinct

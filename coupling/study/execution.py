@@ -14,6 +14,7 @@ import xarray as xr
 
 from coupling.scenario import Scenario
 from coupling.study.outputs import point_outputs
+from coupling.study.point_stages import evaluation_runner, point_forces, two_stage
 from coupling.study.schedule import leaders_and_followers
 from coupling.study.spec import Study
 from coupling.study.store import PointStore, combine, local_io
@@ -43,6 +44,15 @@ def compute_point(runner, scenario_toml: str, outputs: tuple[str, ...]):
         return ("ok", ds)
     except Exception as err:  # recorded, the sweep goes on
         return ("failed", f"{type(err).__name__}: {err}", traceback.format_exc())
+
+
+def compute_point_from_forces(forces_outcome, scenario_toml: str, outputs: tuple[str, ...]):
+    """Worker side, a two-stage point's evaluation (:mod:`coupling.study.point_stages`):
+    :func:`compute_point` of the default runner from the forces of ``forces_outcome``
+    (:func:`~coupling.study.point_stages.point_forces`), or that outcome if it failed."""
+    if forces_outcome[0] != "ok":
+        return forces_outcome
+    return compute_point(evaluation_runner(forces_outcome[1]), scenario_toml, outputs)
 
 
 LOCAL_CLUSTER_CONFIG = {
@@ -162,6 +172,16 @@ def prepare_trucks(scenario_tomls) -> list[str | None]:
     return errors
 
 
+def _prepare_set_slabs(scenario_tomls, say: Progress) -> None:
+    """:func:`prepare_slab_caches` of one model set in this process; a failure is said
+    and left to the set's points to report (each then meets it on its worker)."""
+    try:
+        with local_io():  # no lock round trips to the scheduler per file
+            prepare_slab_caches(scenario_tomls, say, trucks=False)
+    except Exception as err:
+        say(f"slab influence functions failed ({_error_text(err)}); the points will report it")
+
+
 def _submit_truck_preparation(client, tomls: list[str]) -> list:
     """One task per worker building every model set's truck (while the sets fit in the
     simulators a process keeps), each worker starting at another set so that each set
@@ -259,36 +279,48 @@ def run_study(
 
         with _dask_client(scheduler, n_workers) as client:
             futures, attempts = {}, dict.fromkeys(todo, 0)
+            first_stage: dict = {}  # point key -> its forces' future (two-stage points)
 
             def submit(k):
                 attempts[k] += 1
-                fut = client.submit(
-                    compute_point,
-                    runner,
-                    todo[k],
-                    outputs,
-                    pure=False,
-                    key=f"point-{k}-{os.urandom(4).hex()}",
-                )
+                name = f"point-{k}-{os.urandom(4).hex()}"
+                if k in first_stage and attempts[k] == 1:
+                    args = (compute_point_from_forces, first_stage[k], todo[k], outputs)
+                else:  # a point run again after its worker died: in one task
+                    args = (compute_point, runner, todo[k], outputs)
+                fut = client.submit(*args, pure=False, key=name)
                 futures[fut] = k
                 return fut
 
             if runner is default_runner:
                 # the default runner builds models: each worker first builds (compiles or
                 # loads) the trucks of the model sets (coupling.study.schedule), its
-                # first task, so its points run after it; meanwhile this process computes
-                # a set's slab influence functions (with this process's BLAS threads, so
-                # the numbers are a serial run's to the bit), then the set's points go
-                # while it computes the next set's
+                # first task, then simulates the points' truck forces
+                # (coupling.study.point_stages); meanwhile this process computes a set's
+                # slab influence functions (with this process's BLAS threads, so the
+                # numbers are a serial run's to the bit), then the set's points are
+                # evaluated from their forces while it computes the next set's
                 by_key = dict(zip(keys, study.scenarios, strict=True))
                 leaders, followers = leaders_and_followers({k: by_key[k] for k in todo})
                 trucks = set(_submit_truck_preparation(client, [todo[k] for k in leaders]))
+                for k in (m for leader in leaders for m in [leader, *followers[leader]]):
+                    if two_stage(by_key[k]):
+                        first_stage[k] = client.submit(
+                            point_forces,
+                            todo[k],
+                            pure=False,
+                            key=f"forces-{k}-{os.urandom(4).hex()}",
+                        )
+                if first_stage:
+                    say(
+                        f"truck forces of {len(first_stage)} points on the workers while the "
+                        "slab influence functions are computed"
+                    )
                 pending = as_completed(list(trucks))
                 for leader in leaders:
                     members = [leader, *followers[leader]]
                     if scheduler is None:  # local workers share this process's disk cache
-                        with local_io():  # no lock round trips to the scheduler per file
-                            prepare_slab_caches([todo[k] for k in members], say, trucks=False)
+                        _prepare_set_slabs([todo[k] for k in members], say)
                     for k in members:
                         pending.add(submit(k))
             else:
@@ -314,8 +346,10 @@ def run_study(
                         outcome = ("failed", _error_text(err), _trace_text(err))
                     record(k, outcome)
                     fut.release()
+                    if k in first_stage:
+                        first_stage.pop(k).release()
             except BaseException:
-                client.cancel([*futures, *trucks])
+                client.cancel([*futures, *trucks, *first_stage.values()])
                 raise
     ds = combine(study, store, keys)
     ds.attrs["points_resumed"] = resumed
