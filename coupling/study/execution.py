@@ -16,6 +16,7 @@ from coupling.scenario import Scenario
 from coupling.study.outputs import point_outputs
 from coupling.study.point_stages import evaluation_runner, point_forces, two_stage
 from coupling.study.schedule import leaders_and_followers
+from coupling.study.slab_thread import SlabSetsInThread
 from coupling.study.spec import Study
 from coupling.study.store import PointStore, combine, local_io
 
@@ -96,7 +97,9 @@ def _dask_client(scheduler, n_workers: int | None):
                 host="127.0.0.1",
                 dashboard_address=None,
             ) as cluster,
-            Client(cluster) as client,
+            # not the default client: xarray's file locks in this process stay local (the
+            # slab results are written in a thread meanwhile, coupling.study.slab_thread)
+            Client(cluster, set_as_default=False) as client,
         ):
             yield client
     elif isinstance(scheduler, Client):
@@ -172,14 +175,24 @@ def prepare_trucks(scenario_tomls) -> list[str | None]:
     return errors
 
 
-def _prepare_set_slabs(scenario_tomls, say: Progress) -> None:
-    """:func:`prepare_slab_caches` of one model set in this process; a failure is said
-    and left to the set's points to report (each then meets it on its worker)."""
+def _slab_set_lines(scenario_tomls) -> list[str]:
+    """:func:`prepare_slab_caches` of one model set in this process, its progress lines
+    returned; a failure is one of them, left to the set's points to report (each then
+    meets it on its worker)."""
+    lines: list[str] = []
     try:
         with local_io():  # no lock round trips to the scheduler per file
-            prepare_slab_caches(scenario_tomls, say, trucks=False)
+            prepare_slab_caches(scenario_tomls, lines.append, trucks=False)
     except Exception as err:
-        say(f"slab influence functions failed ({_error_text(err)}); the points will report it")
+        lines.append(f"slab influence functions failed ({_error_text(err)}); the points report it")
+    return lines
+
+
+def _model_sets(scenarios) -> list[list[str]]:
+    """The points' keys by model set, each set's leader first, the sets in the order of
+    their leaders (:func:`coupling.study.schedule.leaders_and_followers`)."""
+    leaders, followers = leaders_and_followers(scenarios)
+    return [[leader, *followers[leader]] for leader in leaders]
 
 
 def _submit_truck_preparation(client, tomls: list[str]) -> list:
@@ -277,80 +290,87 @@ def run_study(
     elif todo:
         from distributed import KilledWorker, as_completed
 
-        with _dask_client(scheduler, n_workers) as client:
-            futures, attempts = {}, dict.fromkeys(todo, 0)
-            first_stage: dict = {}  # point key -> its forces' future (two-stage points)
+        # the default runner builds models: each worker first builds (compiles or loads)
+        # the trucks of the model sets (coupling.study.schedule), its first task, then
+        # simulates the points' truck forces (coupling.study.point_stages); meanwhile,
+        # on a local cluster, this process computes a set's slab influence functions in
+        # a thread started before the cluster (with this process's BLAS threads, so the
+        # numbers are a serial run's to the bit), and the set's points are evaluated
+        # from their forces while it computes the next set's
+        models = runner is default_runner
+        by_key = dict(zip(keys, study.scenarios, strict=True))
+        sets = _model_sets({k: by_key[k] for k in todo}) if models else []
+        slabs = None
+        if models and scheduler is None:  # local workers share this process's disk cache
+            slabs = SlabSetsInThread([[todo[k] for k in m] for m in sets], _slab_set_lines)
+        try:
+            with _dask_client(scheduler, n_workers) as client:
+                futures, attempts = {}, dict.fromkeys(todo, 0)
+                first_stage: dict = {}  # point key -> its forces' future (two-stage points)
 
-            def submit(k):
-                attempts[k] += 1
-                name = f"point-{k}-{os.urandom(4).hex()}"
-                if k in first_stage and attempts[k] == 1:
-                    args = (compute_point_from_forces, first_stage[k], todo[k], outputs)
-                else:  # a point run again after its worker died: in one task
-                    args = (compute_point, runner, todo[k], outputs)
-                fut = client.submit(*args, pure=False, key=name)
-                futures[fut] = k
-                return fut
+                def submit(k):
+                    attempts[k] += 1
+                    name = f"point-{k}-{os.urandom(4).hex()}"
+                    if k in first_stage and attempts[k] == 1:
+                        args = (compute_point_from_forces, first_stage[k], todo[k], outputs)
+                    else:  # a point run again after its worker died: in one task
+                        args = (compute_point, runner, todo[k], outputs)
+                    fut = client.submit(*args, pure=False, key=name)
+                    futures[fut] = k
+                    return fut
 
-            if runner is default_runner:
-                # the default runner builds models: each worker first builds (compiles or
-                # loads) the trucks of the model sets (coupling.study.schedule), its
-                # first task, then simulates the points' truck forces
-                # (coupling.study.point_stages); meanwhile this process computes a set's
-                # slab influence functions (with this process's BLAS threads, so the
-                # numbers are a serial run's to the bit), then the set's points are
-                # evaluated from their forces while it computes the next set's
-                by_key = dict(zip(keys, study.scenarios, strict=True))
-                leaders, followers = leaders_and_followers({k: by_key[k] for k in todo})
-                trucks = set(_submit_truck_preparation(client, [todo[k] for k in leaders]))
-                for k in (m for leader in leaders for m in [leader, *followers[leader]]):
-                    if two_stage(by_key[k]):
-                        first_stage[k] = client.submit(
-                            point_forces,
-                            todo[k],
-                            pure=False,
-                            key=f"forces-{k}-{os.urandom(4).hex()}",
+                if models:
+                    trucks = set(_submit_truck_preparation(client, [todo[m[0]] for m in sets]))
+                    for k in (k for members in sets for k in members):
+                        if two_stage(by_key[k]):
+                            first_stage[k] = client.submit(
+                                point_forces,
+                                todo[k],
+                                pure=False,
+                                key=f"forces-{k}-{os.urandom(4).hex()}",
+                            )
+                    if first_stage:
+                        say(
+                            f"truck forces of {len(first_stage)} points on the workers while "
+                            "the slab influence functions are computed"
                         )
-                if first_stage:
-                    say(
-                        f"truck forces of {len(first_stage)} points on the workers while the "
-                        "slab influence functions are computed"
-                    )
-                pending = as_completed(list(trucks))
-                for leader in leaders:
-                    members = [leader, *followers[leader]]
-                    if scheduler is None:  # local workers share this process's disk cache
-                        _prepare_set_slabs([todo[k] for k in members], say)
-                    for k in members:
-                        pending.add(submit(k))
-            else:
-                trucks = set()
-                pending = as_completed([submit(k) for k in todo])
-            try:
-                for fut in pending:
-                    if fut in trucks:  # a worker's trucks are ready
-                        trucks.discard(fut)
-                        fut.release()
-                        continue
-                    k = futures.pop(fut)
-                    try:
-                        outcome = fut.result()
-                    except KilledWorker as err:
-                        # a worker died while running this point (or beside it): once more
-                        if attempts[k] < MAX_ATTEMPTS:
-                            say(f"point {k}: its worker died, trying once more")
+                    pending = as_completed(list(trucks), loop=client.loop)
+                    for members in sets:
+                        for line in slabs.next_set() if slabs is not None else []:
+                            say(line)
+                        for k in members:
                             pending.add(submit(k))
+                else:
+                    trucks = set()
+                    pending = as_completed([submit(k) for k in todo], loop=client.loop)
+                try:
+                    for fut in pending:
+                        if fut in trucks:  # a worker's trucks are ready
+                            trucks.discard(fut)
+                            fut.release()
                             continue
-                        outcome = ("failed", _error_text(err), _trace_text(err))
-                    except Exception as err:
-                        outcome = ("failed", _error_text(err), _trace_text(err))
-                    record(k, outcome)
-                    fut.release()
-                    if k in first_stage:
-                        first_stage.pop(k).release()
-            except BaseException:
-                client.cancel([*futures, *trucks, *first_stage.values()])
-                raise
+                        k = futures.pop(fut)
+                        try:
+                            outcome = fut.result()
+                        except KilledWorker as err:
+                            # a worker died while running this point (or beside it): once more
+                            if attempts[k] < MAX_ATTEMPTS:
+                                say(f"point {k}: its worker died, trying once more")
+                                pending.add(submit(k))
+                                continue
+                            outcome = ("failed", _error_text(err), _trace_text(err))
+                        except Exception as err:
+                            outcome = ("failed", _error_text(err), _trace_text(err))
+                        record(k, outcome)
+                        fut.release()
+                        if k in first_stage:
+                            first_stage.pop(k).release()
+                except BaseException:
+                    client.cancel([*futures, *trucks, *first_stage.values()])
+                    raise
+        finally:
+            if slabs is not None:
+                slabs.stop()
     ds = combine(study, store, keys)
     ds.attrs["points_resumed"] = resumed
     ds.attrs["points_computed"] = state["done"]
