@@ -136,7 +136,7 @@ def prepare_slab_caches(scenario_tomls, say: Progress, *, trucks: bool = True) -
     of once per worker (the FE build is the largest part of a cold point); likewise
     each distinct compiled truck model (:mod:`vehicles.compiled`) unless ``trucks`` is
     False (:func:`run_study` has its workers compile the trucks meanwhile,
-    :func:`prepare_truck`)."""
+    :func:`prepare_trucks`)."""
     from coupling.setup import Case
 
     seen = set()
@@ -240,10 +240,12 @@ def run_study(
     the workers (default: the full pipeline, :func:`default_runner`).
     ``progress(message)`` gets a line per completed point (done/total, failures, ETA).
     On Dask with the default runner, the workers first build (compile or load) the
-    truck of each model set (:mod:`coupling.study.schedule`) and keep it; on a new
-    local cluster this process meanwhile computes the slab influence functions of each
-    set, once, into the disk cache the workers share, and the set's points go while it
-    computes the next set's.
+    truck of each model set (:mod:`coupling.study.schedule`) and keep it, then simulate
+    every point's truck forces (:mod:`coupling.study.point_stages`); on a new local
+    cluster this process meanwhile computes the slab influence functions of each set,
+    once, into the disk cache the workers share (in a thread started before the
+    cluster, :mod:`coupling.study.slab_thread`), and the set's points are evaluated
+    from their forces while it computes the next set's.
     Writes ``out_dir/points/<key>.nc`` per point as it completes and ``out_dir/study.nc``.
     """
     if not isinstance(study, Study):
