@@ -59,9 +59,32 @@ timed inside the worker, are the measure):
   to 1.8e-13 relative against a 2-thread process (and the study's outputs by 2e-14),
   so the sweep was no longer a serial run's to the bit; the client, with the BLAS
   threads a serial run has, builds them.
-- Not removed: the slab FE build (assembly, factorisation, joint calibration: 12-19 s
-  wall of a cold sweep of 35-45 s here) comes before any point in both runs; with it
-  the speed-up is bounded near 1.5 on this VM's two vCPUs whatever the workers do.
+- Kept: a point in two stages (``coupling.study.point_stages``): its truck forces at
+  its fault levels (``coupling.truck_side.TruckSide``: IDAS runs, no slab model), then
+  their evaluation on the slab (pass, life, cracking). The workers simulate every
+  point's forces right after building the trucks, while the client still computes the
+  slab influence functions, and a point's evaluation follows on the worker holding its
+  forces once its set's slab results are on disk. Before, the workers had nothing to
+  do after the trucks until the first set's slab results were ready. A warm base-case
+  point in one process: forces 0.13-0.15 s of CPU (four fault levels, compiled truck),
+  pipeline build 0.09 s, evaluation 0.44 s (0.68 s in all, 0.76 s in a worker with
+  the other worker busy); so the forces are about a fifth of a point, 3.4 s of CPU of
+  the 24 points, and that much less is left for after the FE build.
+- Kept: the client's slab work in a thread started before the local cluster
+  (``coupling.study.slab_thread``), so the cluster's start (1.1-1.7 s wall here:
+  spawning the workers; their imports then run beside the FE build) overlaps the first
+  FE build instead of coming before it; the thread's numbers are the serial run's to
+  the bit (the same process, the same BLAS threads). The local cluster's Client is not
+  the default one, so the thread's and the main thread's netCDF locks stay local (a
+  default Client would also change Dask's global scheduler setting while the thread
+  holds its own).
+- Not removed: the slab FE build (assembly, factorisation, joint calibration: 6-19 s
+  wall of a cold sweep here, about 8 s of CPU) comes before any evaluation in both
+  runs. What a worker spends that the serial run does not: its imports (1.0-1.5 s of
+  CPU), its first evaluation's extra (1.3-1.5 s against 0.55 s: the slab modules'
+  imports 0.33 s, the slab results read 0.31 s, first touches of the arrays), loading
+  the other set's truck (0.25 s) and about 0.08 s a point (two processes busy at once
+  against one).
 
 Figures (full size, 24 points, 2 workers): before, 0.88 against a ceiling of 1.86,
 0.47 of it (load average 1.4-5.5). After: 1.45 against 1.79, 0.81 of it (load 6.3-4.9);

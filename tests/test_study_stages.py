@@ -87,3 +87,79 @@ def test_local_sweep_with_a_failing_forces_stage_equals_the_serial_sweep(slab_ca
     assert par.drop_attrs().equals(ser.drop_attrs())
     assert any(line.startswith("truck forces of 4 points") for line in lines), lines
     assert "4/4 points done, 2 failed" in lines[-2]
+
+
+def test_slab_sets_come_in_order_with_their_lines():
+    import threading
+
+    from coupling.study.slab_thread import SlabSetsInThread
+
+    seen = []
+
+    def prepare(members):
+        seen.append((threading.current_thread().name, members))
+        return [f"ready {members}"]
+
+    sets = SlabSetsInThread([["a", "b"], ["c"]], prepare)
+    assert sets.next_set() == ["ready ['a', 'b']"]
+    assert sets.next_set() == ["ready ['c']"]
+    assert [m for _, m in seen] == [["a", "b"], ["c"]]
+    assert {name for name, _ in seen} == {"dynapave-slab-sets"}  # not the caller's thread
+
+
+def test_slab_sets_after_a_raising_preparation_each_get_a_line():
+    from coupling.study.slab_thread import SlabSetsInThread
+
+    def prepare(members):
+        if members == ["b"]:
+            raise MemoryError("FE model")
+        return ["ok"]
+
+    sets = SlabSetsInThread([["a"], ["b"], ["c"]], prepare)
+    assert sets.next_set() == ["ok"]
+    stopped = ["slab influence functions stopped: MemoryError: FE model"]
+    assert sets.next_set() == stopped and sets.next_set() == stopped
+
+
+def test_slab_sets_stop_before_the_next_set():
+    import threading
+
+    from coupling.study.slab_thread import SlabSetsInThread
+
+    go, calls = threading.Event(), []
+
+    def prepare(members):
+        calls.append(members)
+        go.wait(10)
+        return []
+
+    sets = SlabSetsInThread([["a"], ["b"]], prepare)
+    sets.stop()
+    go.set()
+    assert sets.next_set() == []
+    assert calls == [["a"]]  # stopped before b was started, whenever it checks
+
+
+@pytest.mark.slow
+def test_a_failing_slab_preparation_is_said_and_the_points_still_run(
+    slab_cache, tmp_path, monkeypatch
+):
+    """This process's slab preparation fails: the sweep says so and goes on; each point
+    then builds the slab results on its worker."""
+    pytest.importorskip("distributed")
+    from coupling.study import execution
+
+    def fails(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(execution, "prepare_slab_caches", fails)
+    st = Study(
+        vary={"vehicle.speed": ["35 mph", "55 mph"]},
+        fixed={**SMALL, "analysis.fault_feedback": False},
+        outputs=["slab_cracking"],
+    )
+    lines = []
+    ds = run_study(st, tmp_path, n_workers=2, progress=lines.append)
+    assert (ds["status"] == "ok").all(), ds["error"].values
+    failed = [line for line in lines if line.startswith("slab influence functions failed")]
+    assert failed == ["slab influence functions failed (OSError: disk full); the points report it"]
