@@ -13,6 +13,7 @@ from pathlib import Path
 import xarray as xr
 
 from coupling.scenario import Scenario
+from coupling.study.low_priority import at_low_priority
 from coupling.study.outputs import point_outputs
 from coupling.study.point_stages import evaluation_runner, point_forces, two_stage
 from coupling.study.schedule import leaders_and_followers
@@ -195,11 +196,12 @@ def _model_sets(scenarios) -> list[list[str]]:
     return [[leader, *followers[leader]] for leader in leaders]
 
 
-def _submit_truck_preparation(client, tomls: list[str]) -> list:
+def _submit_truck_preparation(client, tomls: list[str], low_priority: bool) -> list:
     """One task per worker building every model set's truck (while the sets fit in the
     simulators a process keeps), each worker starting at another set so that each set
     is compiled once while the others wait for it and load it; more sets than that are
-    spread over the workers, each set once."""
+    spread over the workers, each set once; ``low_priority``: at a lower CPU priority
+    (:mod:`coupling.study.low_priority`)."""
     from coupling.simulators import KEEP
 
     workers = list(client.scheduler_info()["workers"])
@@ -208,9 +210,10 @@ def _submit_truck_preparation(client, tomls: list[str]) -> list:
         workers = [None] * len(parts)
     else:
         parts = [tomls[i % len(tomls) :] + tomls[: i % len(tomls)] for i in range(len(workers))]
+    task = (at_low_priority, prepare_trucks) if low_priority else (prepare_trucks,)
     return [
         client.submit(
-            prepare_trucks,
+            *task,
             part,
             pure=False,
             key=f"trucks-{os.urandom(4).hex()}",
@@ -322,11 +325,16 @@ def run_study(
                     return fut
 
                 if models:
-                    trucks = set(_submit_truck_preparation(client, [todo[m[0]] for m in sets]))
+                    # on a local cluster at a lower CPU priority than this process's slab
+                    # work, the sweep's critical path (coupling.study.low_priority)
+                    low = slabs is not None
+                    leaders = [todo[m[0]] for m in sets]
+                    trucks = set(_submit_truck_preparation(client, leaders, low))
+                    forces = (at_low_priority, point_forces) if low else (point_forces,)
                     for k in (k for members in sets for k in members):
                         if two_stage(by_key[k]):
                             first_stage[k] = client.submit(
-                                point_forces,
+                                *forces,
                                 todo[k],
                                 pure=False,
                                 key=f"forces-{k}-{os.urandom(4).hex()}",
