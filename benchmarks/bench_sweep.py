@@ -78,6 +78,15 @@ timed inside the worker, are the measure):
   the default one, so the thread's and the main thread's netCDF locks stay local (a
   default Client would also change Dask's global scheduler setting while the thread
   holds its own).
+- Kept: the workers build the trucks and simulate the forces in a thread of lower CPU
+  priority (nice +5, ``coupling.study.low_priority``) on a local cluster, so they take
+  what the client's slab work leaves. The client's FE build uses two BLAS threads (the
+  serial run's, for its numbers), and these suffer far more than the work beside them
+  when a core is taken away: beside two CPU-bound processes (load average 5-6, other
+  agents' work too) the first set's slab results took 38.9 s wall and 7.5 s CPU with
+  two BLAS threads against 25.8 s and 4.8 s with one (joint calibration 7.2 s against
+  1.9 s: the dense solves' two threads wait for each other); with the two processes
+  at nice 10, 28.0 s and 18.1 s against 47.0 s and 24.2 s at nice 0.
 - Not removed: the slab FE build (assembly, factorisation, joint calibration: 6-19 s
   wall of a cold sweep here, about 8 s of CPU) comes before any evaluation in both
   runs. What a worker spends that the serial run does not: its imports (1.0-1.5 s of
