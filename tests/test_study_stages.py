@@ -1,8 +1,6 @@
 """A study point in two stages (the truck's forces, then the slab evaluation): the same
 outputs as the point in one task, failures recorded, the local sweep a serial one's."""
 
-import sys
-
 import numpy as np
 import pytest
 
@@ -165,26 +163,3 @@ def test_a_failing_slab_preparation_is_said_and_the_points_still_run(
     assert (ds["status"] == "ok").all(), ds["error"].values
     failed = [line for line in lines if line.startswith("slab influence functions failed")]
     assert failed == ["slab influence functions failed (OSError: disk full); the points report it"]
-
-
-def _thread_nice():
-    import os
-    import threading
-
-    return os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
-
-
-def _raises():
-    raise KeyError("truck")
-
-
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="per-thread nice values")
-def test_low_priority_work_runs_nicer_in_its_own_thread_only():
-    from coupling.study.low_priority import LOW_PRIORITY_NICE, at_low_priority
-
-    before = _thread_nice()
-    inside = at_low_priority(_thread_nice)
-    assert inside == min(19, before + LOW_PRIORITY_NICE)
-    assert _thread_nice() == before  # the caller's thread (a worker's) keeps its priority
-    with pytest.raises(KeyError, match="truck"):
-        at_low_priority(_raises)

@@ -13,7 +13,6 @@ from pathlib import Path
 import xarray as xr
 
 from coupling.scenario import Scenario
-from coupling.study.low_priority import at_low_priority
 from coupling.study.outputs import point_outputs
 from coupling.study.point_stages import evaluation_runner, point_forces, two_stage
 from coupling.study.schedule import leaders_and_followers
@@ -196,12 +195,11 @@ def _model_sets(scenarios) -> list[list[str]]:
     return [[leader, *followers[leader]] for leader in leaders]
 
 
-def _submit_truck_preparation(client, tomls: list[str], low_priority: bool) -> list:
+def _submit_truck_preparation(client, tomls: list[str]) -> list:
     """One task per worker building every model set's truck (while the sets fit in the
     simulators a process keeps), each worker starting at another set so that each set
     is compiled once while the others wait for it and load it; more sets than that are
-    spread over the workers, each set once; ``low_priority``: at a lower CPU priority
-    (:mod:`coupling.study.low_priority`)."""
+    spread over the workers, each set once."""
     from coupling.simulators import KEEP
 
     workers = list(client.scheduler_info()["workers"])
@@ -210,10 +208,9 @@ def _submit_truck_preparation(client, tomls: list[str], low_priority: bool) -> l
         workers = [None] * len(parts)
     else:
         parts = [tomls[i % len(tomls) :] + tomls[: i % len(tomls)] for i in range(len(workers))]
-    task = (at_low_priority, prepare_trucks) if low_priority else (prepare_trucks,)
     return [
         client.submit(
-            *task,
+            prepare_trucks,
             part,
             pure=False,
             key=f"trucks-{os.urandom(4).hex()}",
@@ -325,16 +322,11 @@ def run_study(
                     return fut
 
                 if models:
-                    # on a local cluster at a lower CPU priority than this process's slab
-                    # work, the sweep's critical path (coupling.study.low_priority)
-                    low = slabs is not None
-                    leaders = [todo[m[0]] for m in sets]
-                    trucks = set(_submit_truck_preparation(client, leaders, low))
-                    forces = (at_low_priority, point_forces) if low else (point_forces,)
+                    trucks = set(_submit_truck_preparation(client, [todo[m[0]] for m in sets]))
                     for k in (k for members in sets for k in members):
                         if two_stage(by_key[k]):
                             first_stage[k] = client.submit(
-                                *forces,
+                                point_forces,
                                 todo[k],
                                 pure=False,
                                 key=f"forces-{k}-{os.urandom(4).hex()}",
