@@ -78,15 +78,18 @@ timed inside the worker, are the measure):
   the default one, so the thread's and the main thread's netCDF locks stay local (a
   default Client would also change Dask's global scheduler setting while the thread
   holds its own).
-- Kept: the workers build the trucks and simulate the forces in a thread of lower CPU
-  priority (nice +5, ``coupling.study.low_priority``) on a local cluster, so they take
-  what the client's slab work leaves. The client's FE build uses two BLAS threads (the
-  serial run's, for its numbers), and these suffer far more than the work beside them
-  when a core is taken away: beside two CPU-bound processes (load average 5-6, other
-  agents' work too) the first set's slab results took 38.9 s wall and 7.5 s CPU with
-  two BLAS threads against 25.8 s and 4.8 s with one (joint calibration 7.2 s against
-  1.9 s: the dense solves' two threads wait for each other); with the two processes
-  at nice 10, 28.0 s and 18.1 s against 47.0 s and 24.2 s at nice 0.
+- Dropped: the workers building the trucks and simulating the forces in a thread of
+  lower CPU priority (nice +5; Linux keeps a nice value per thread) while the client
+  computes the slab results, so that the client's FE build, the critical path, keeps
+  its cores. Its two BLAS threads (the serial run's, for its numbers) suffer far more
+  than the work beside them when a core is taken away: beside two CPU-bound processes
+  (load average 5-6 with other agents' work) the first set's slab results took 38.9 s
+  wall and 7.5 s of CPU with two BLAS threads against 25.8 s and 4.8 s with one (joint
+  calibration 7.2 s against 1.9 s: the dense solves' threads wait for each other); with
+  the two processes at nice 10 28.0 s and 18.1 s against 47.0 s and 24.2 s at nice 0.
+  But with other agents' processes on the machine the nicer workers got less than
+  their share: parallel runs at load average 3.3-4.9 took 65.7, 36.1 and 38.5 s against
+  34.1, 25.1 and 46.3 s without (the same CPU, 38.8-44.5 s against 37.6-46.9 s).
 - Not removed: the slab FE build (assembly, factorisation, joint calibration: 6-19 s
   wall of a cold sweep here, about 8 s of CPU) comes before any evaluation in both
   runs. What a worker spends that the serial run does not: its imports (1.0-1.5 s of
