@@ -332,9 +332,10 @@ def run_study(
                                 key=f"forces-{k}-{os.urandom(4).hex()}",
                             )
                     if first_stage:
+                        where = " while the slab influence functions are computed"
                         say(
-                            f"truck forces of {len(first_stage)} points on the workers while "
-                            "the slab influence functions are computed"
+                            f"truck forces of {len(first_stage)} points on the workers"
+                            f"{where if slabs is not None else ' first'}"
                         )
                     pending = as_completed(list(trucks), loop=client.loop)
                     for members in sets:
