@@ -111,6 +111,30 @@ points done by 35.2 s (0.9-1.4 s of CPU each). With ``--warm`` at load 2.5-3.1:
 serial 32.8 s, parallel 47.3 s (0.39 of the ceiling): each worker's first point read
 the slab results in 5 s and points took 1.3-1.9 s of CPU while the load rose; not
 understood in the time available.
+
+Figures with the two stages and the slab thread (full size; same results to the bit
+in every run; other agents kept the load average at 2-5, so each run of this code was
+followed by one of the code before it): 1.52 against a ceiling of 1.97 (0.77; serial
+31.1 s, parallel 20.5 s), 0.82 against 1.00 (0.82), 1.10 against 1.91 (0.58), 1.65
+against 1.94 (0.85; serial 35.5 s, parallel 21.5 s; load 2.1-2.2); the code before,
+each right after: 0.90 against 1.01 (0.89), 0.77 against 0.99 (0.78), 1.37 against
+1.85 (0.74), 1.53 against 1.70 (0.90; serial 31.1 s, parallel 20.3 s). Earlier runs at
+load 1.7-4.8: this code 1.14/1.80, 0.62/0.87, 0.66/0.92, 0.70/1.04, 0.67/1.00,
+0.73/1.03; before 1.15/1.97 (0.59), 0.89/0.47, 1.03/0.80, 0.75/1.32, 1.30/0.93,
+1.00/0.91. At full size the difference is within the noise. At ``--size reduced``
+(the slab build is most of the run), pairs back to back at load 2.4-3.4: this code
+1.30 against 1.97, 0.79 against 1.01, 0.69 against 1.00; before 0.70 against 1.88,
+0.67 against 1.03, 0.69 against 1.02.
+
+CPU of a whole full-size sweep (this process and its children: workers, compilers):
+serial 28.9-30.0 s, parallel 37.6-46.9 s with this code, 38.5 s before (load 2.6).
+The parallel run spends 9-17 s more (the workers' imports and first evaluations,
+loading both trucks in each worker, Dask, and work slowed by other work beside it),
+so on two cores it cannot take less than about 19-20 s: a speed-up of about 1.5 against
+a serial 29-31 s, 0.75-0.8 of a ceiling of 1.97. The target needs that extra CPU cut
+to about 4 s; the two stages only move work into the FE build's time, where the
+workers are idle on a quiet machine (after their imports and truck compiles, 5-6 s
+of an FE build of about 8 s) but not when other work shares the cores.
 """
 
 from __future__ import annotations
