@@ -124,7 +124,19 @@ load 1.7-4.8: this code 1.14/1.80, 0.62/0.87, 0.66/0.92, 0.70/1.04, 0.67/1.00,
 1.00/0.91. At full size the difference is within the noise. At ``--size reduced``
 (the slab build is most of the run), pairs back to back at load 2.4-3.4: this code
 1.30 against 1.97, 0.79 against 1.01, 0.69 against 1.00; before 0.70 against 1.88,
-0.67 against 1.03, 0.69 against 1.02.
+0.67 against 1.03, 0.69 against 1.02. Two more full-size pairs at load 0.8-2.3: this
+code 1.26 against 1.53 (0.82; parallel 23.2 s), 1.52 against 1.90 (0.80; 22.8 s);
+before 1.29 against 1.84 (0.70; 24.4 s), 1.33 against 1.62 (0.82; 22.7 s).
+
+Timelines of the parallel run from the Dask task stream (full size, load 2.1-2.4, one
+right after the other), seconds from the start: before, the cluster was ready at 3.1,
+the workers' truck tasks ran 4.3-9.9 and 5.4-10.0, the first set's slab results were
+ready at 11.5 (the workers idle 1.6 s each), the second's at 15.3, all done at 25.5;
+this code: cluster ready at 2.9 (the FE build already running), truck tasks 4.5-9.9
+and 4.5-9.7, five points' forces before the first set's slab results at 10.4, the
+second's at 13.0, all done at 22.8 (the other forces between evaluations). A worker's
+first evaluation took 2.0-3.5 s in both (beside the client's second set, with the
+slab modules' imports and the slab results' first read).
 
 CPU of a whole full-size sweep (this process and its children: workers, compilers):
 serial 28.9-30.0 s, parallel 37.6-46.9 s with this code, 38.5 s before (load 2.6).
