@@ -59,9 +59,44 @@ timed inside the worker, are the measure):
   to 1.8e-13 relative against a 2-thread process (and the study's outputs by 2e-14),
   so the sweep was no longer a serial run's to the bit; the client, with the BLAS
   threads a serial run has, builds them.
-- Not removed: the slab FE build (assembly, factorisation, joint calibration: 12-19 s
-  wall of a cold sweep of 35-45 s here) comes before any point in both runs; with it
-  the speed-up is bounded near 1.5 on this VM's two vCPUs whatever the workers do.
+- Kept: a point in two stages (``coupling.study.point_stages``): its truck forces at
+  its fault levels (``coupling.truck_side.TruckSide``: IDAS runs, no slab model), then
+  their evaluation on the slab (pass, life, cracking). The workers simulate every
+  point's forces right after building the trucks, while the client still computes the
+  slab influence functions, and a point's evaluation follows on the worker holding its
+  forces once its set's slab results are on disk. Before, the workers had nothing to
+  do after the trucks until the first set's slab results were ready. A warm base-case
+  point in one process: forces 0.13-0.15 s of CPU (four fault levels, compiled truck),
+  pipeline build 0.09 s, evaluation 0.44 s (0.68 s in all, 0.76 s in a worker with
+  the other worker busy); so the forces are about a fifth of a point, 3.4 s of CPU of
+  the 24 points, and that much less is left for after the FE build.
+- Kept: the client's slab work in a thread started before the local cluster
+  (``coupling.study.slab_thread``), so the cluster's start (1.1-1.7 s wall here:
+  spawning the workers; their imports then run beside the FE build) overlaps the first
+  FE build instead of coming before it; the thread's numbers are the serial run's to
+  the bit (the same process, the same BLAS threads). The local cluster's Client is not
+  the default one, so the thread's and the main thread's netCDF locks stay local (a
+  default Client would also change Dask's global scheduler setting while the thread
+  holds its own).
+- Dropped: the workers building the trucks and simulating the forces in a thread of
+  lower CPU priority (nice +5; Linux keeps a nice value per thread) while the client
+  computes the slab results, so that the client's FE build, the critical path, keeps
+  its cores. Its two BLAS threads (the serial run's, for its numbers) suffer far more
+  than the work beside them when a core is taken away: beside two CPU-bound processes
+  (load average 5-6 with other agents' work) the first set's slab results took 38.9 s
+  wall and 7.5 s of CPU with two BLAS threads against 25.8 s and 4.8 s with one (joint
+  calibration 7.2 s against 1.9 s: the dense solves' threads wait for each other); with
+  the two processes at nice 10 28.0 s and 18.1 s against 47.0 s and 24.2 s at nice 0.
+  But with other agents' processes on the machine the nicer workers got less than
+  their share: parallel runs at load average 3.3-4.9 took 65.7, 36.1 and 38.5 s against
+  34.1, 25.1 and 46.3 s without (the same CPU, 38.8-44.5 s against 37.6-46.9 s).
+- Not removed: the slab FE build (assembly, factorisation, joint calibration: 6-19 s
+  wall of a cold sweep here, about 8 s of CPU) comes before any evaluation in both
+  runs. What a worker spends that the serial run does not: its imports (1.0-1.5 s of
+  CPU), its first evaluation's extra (1.3-1.5 s against 0.55 s: the slab modules'
+  imports 0.33 s, the slab results read 0.31 s, first touches of the arrays), loading
+  the other set's truck (0.25 s) and about 0.08 s a point (two processes busy at once
+  against one).
 
 Figures (full size, 24 points, 2 workers): before, 0.88 against a ceiling of 1.86,
 0.47 of it (load average 1.4-5.5). After: 1.45 against 1.79, 0.81 of it (load 6.3-4.9);
@@ -76,6 +111,42 @@ points done by 35.2 s (0.9-1.4 s of CPU each). With ``--warm`` at load 2.5-3.1:
 serial 32.8 s, parallel 47.3 s (0.39 of the ceiling): each worker's first point read
 the slab results in 5 s and points took 1.3-1.9 s of CPU while the load rose; not
 understood in the time available.
+
+Figures with the two stages and the slab thread (full size; same results to the bit
+in every run; other agents kept the load average at 2-5, so each run of this code was
+followed by one of the code before it): 1.52 against a ceiling of 1.97 (0.77; serial
+31.1 s, parallel 20.5 s), 0.82 against 1.00 (0.82), 1.10 against 1.91 (0.58), 1.65
+against 1.94 (0.85; serial 35.5 s, parallel 21.5 s; load 2.1-2.2); the code before,
+each right after: 0.90 against 1.01 (0.89), 0.77 against 0.99 (0.78), 1.37 against
+1.85 (0.74), 1.53 against 1.70 (0.90; serial 31.1 s, parallel 20.3 s). Earlier runs at
+load 1.7-4.8: this code 1.14/1.80, 0.62/0.87, 0.66/0.92, 0.70/1.04, 0.67/1.00,
+0.73/1.03; before 1.15/1.97 (0.59), 0.89/0.47, 1.03/0.80, 0.75/1.32, 1.30/0.93,
+1.00/0.91. At full size the difference is within the noise. At ``--size reduced``
+(the slab build is most of the run), pairs back to back at load 2.4-3.4: this code
+1.30 against 1.97, 0.79 against 1.01, 0.69 against 1.00; before 0.70 against 1.88,
+0.67 against 1.03, 0.69 against 1.02. Two more full-size pairs at load 0.8-2.3: this
+code 1.26 against 1.53 (0.82; parallel 23.2 s), 1.52 against 1.90 (0.80; 22.8 s);
+before 1.29 against 1.84 (0.70; 24.4 s), 1.33 against 1.62 (0.82; 22.7 s).
+
+Timelines of the parallel run from the Dask task stream (full size, load 2.1-2.4, one
+right after the other), seconds from the start: before, the cluster was ready at 3.1,
+the workers' truck tasks ran 4.3-9.9 and 5.4-10.0, the first set's slab results were
+ready at 11.5 (the workers idle 1.6 s each), the second's at 15.3, all done at 25.5;
+this code: cluster ready at 2.9 (the FE build already running), truck tasks 4.5-9.9
+and 4.5-9.7, five points' forces before the first set's slab results at 10.4, the
+second's at 13.0, all done at 22.8 (the other forces between evaluations). A worker's
+first evaluation took 2.0-3.5 s in both (beside the client's second set, with the
+slab modules' imports and the slab results' first read).
+
+CPU of a whole full-size sweep (this process and its children: workers, compilers):
+serial 28.9-30.0 s, parallel 37.6-46.9 s with this code, 38.5 s before (load 2.6).
+The parallel run spends 9-17 s more (the workers' imports and first evaluations,
+loading both trucks in each worker, Dask, and work slowed by other work beside it),
+so on two cores it cannot take less than about 19-20 s: a speed-up of about 1.5 against
+a serial 29-31 s, 0.75-0.8 of a ceiling of 1.97. The target needs that extra CPU cut
+to about 4 s; the two stages only move work into the FE build's time, where the
+workers are idle on a quiet machine (after their imports and truck compiles, 5-6 s
+of an FE build of about 8 s) but not when other work shares the cores.
 """
 
 from __future__ import annotations
