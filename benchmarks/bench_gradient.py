@@ -147,7 +147,7 @@ WRT = [
     "speed",
     "fault_height",
 ]
-REPEAT = 2
+REPEAT = int(__import__("os").environ.get("BENCH_REPEAT", "2"))
 
 
 def timed(fn):

@@ -73,7 +73,8 @@ def test_a_truncated_or_garbled_entry_is_detected_and_rebuilt(tmp_path, capfd):
     with open(blob, "r+b") as fh:
         fh.truncate(blob.stat().st_size // 2)
     g = _cubic(cache, calls)
-    assert "corrupt; rebuilding" in capfd.readouterr().err and calls == [1, 1]
+    said = capfd.readouterr().err
+    assert "corrupt (its file does not match its record); rebuilding" in said and calls == [1, 1]
     assert float(g(V)) == pytest.approx(EXPECTED, rel=1e-15)
     (record,) = cache.glob("fn-*.json")
     record.write_text("{not json")

@@ -66,12 +66,14 @@ def _lookup(folder: str, key: str) -> str | None:
     found = verified_entry(os.path.join(folder, f"fn-{key}.json"), "blob")
     if found is not False:
         return found
-    _corrupt(folder, key)
+    _corrupt(folder, key, "its file does not match its record")
     return None
 
 
-def _corrupt(folder: str, key: str) -> None:
-    sys.stderr.write(f"dynapave: stored function {key} in {folder} is corrupt; rebuilding it\n")
+def _corrupt(folder: str, key: str, why: str) -> None:
+    sys.stderr.write(
+        f"dynapave: stored function {key} in {folder} is corrupt ({why}); rebuilding it\n"
+    )
     names = [f"fn-{key}.json"]
     try:
         names += [n for n in os.listdir(folder) if n.startswith(f"fn-{key}-")]
@@ -127,8 +129,9 @@ def load_or_build(
                 try:
                     with compiled.building():
                         return ca.Function.deserialize(text)
-                except RuntimeError:
-                    _corrupt(folder, key)
+                except RuntimeError as err:
+                    first = (str(err).strip().splitlines() or [""])[0][:200]
+                    _corrupt(folder, key, f"CasADi could not read it: {first}")
             with compiled.building():  # serialised while its library is still on disk
                 function = build()
                 try:
