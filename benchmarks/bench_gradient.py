@@ -29,6 +29,13 @@ and 4.56-5.30. Earlier rounds: 3.2-4.7 for one output and 4.1-4.8 for three at l
 average 4-6; 4.55 and 6.15 on a quiet machine; before the candidate pass 6.9 and 7.8 on
 a quiet machine (9.3 s and 10.5 s CPU against 1.35 s).
 
+Final code of that round on a quiet machine (load average 0.8-1.0), with the gradients'
+forward runs and sweeps also without CasADi's per-call Ctrl+C check
+(``Simulator.unchecked``, :mod:`vehicles.interrupts`): one output 3.24-3.27 s against a
+0.94-0.96 s forward, 3.39-3.45; three outputs 4.60-4.72 s, 4.77-5.02 (best of 2 and of
+5 calls, ``BENCH_REPEAT=5``); one run gave 2.42 and 3.40 because its forward came out at
+1.30 s (the same gradient, 3.16 s): the forward's own spread, not a gain.
+
 Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
 fault levels the outputs use, with their states) + post-processing 0.65-0.9 (the fatigue
 law and its slope 0.25-0.3, the pass with the maximising positions 0.19, the products
