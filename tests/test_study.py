@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from support.study_runners import (
+    SMALL_NO_FEEDBACK,
     closed_form_runner,
     killer_runner,
     small_study,
@@ -434,14 +435,7 @@ def test_resume_after_killing_a_sweep_midway(tmp_path):
 # --------------------------------------------------------------------------- real pipeline
 
 
-REDUCED = {
-    "pavement.joint_spacing": "15 ft",
-    "analysis.output_spacing": "0.25 m",
-    "analysis.n_slabs_simulated": 5,
-    "analysis.transient_slabs": 1,
-    "traffic.years": 2,
-    "analysis.fault_feedback": False,
-}
+REDUCED = SMALL_NO_FEEDBACK
 
 
 @pytest.mark.slow

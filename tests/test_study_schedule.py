@@ -3,20 +3,14 @@
 import os
 
 import pytest
+from support.study_runners import SMALL_NO_FEEDBACK
 
 from coupling.scenario import Scenario
 from coupling.study import Study, run_study
 from coupling.study.execution import LOCAL_CLUSTER_CONFIG
 from coupling.study.schedule import leaders_and_followers, model_set_key
 
-SMALL = {
-    "pavement.joint_spacing": "15 ft",
-    "analysis.output_spacing": "0.25 m",
-    "analysis.n_slabs_simulated": 5,
-    "analysis.transient_slabs": 1,
-    "traffic.years": 2,
-    "analysis.fault_feedback": False,
-}
+SMALL = SMALL_NO_FEEDBACK
 PRESSURE = {
     "values": ["80 psi", "100 psi"],
     "with": ["vehicle.parameters.trailer.tire.pressure"],

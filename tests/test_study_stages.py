@@ -3,6 +3,7 @@ outputs as the point in one task, failures recorded, the local sweep a serial on
 
 import numpy as np
 import pytest
+from support.study_runners import SMALL_PIPELINE
 
 from coupling.scenario import Scenario
 from coupling.study import Study, default_runner, run_study
@@ -10,13 +11,7 @@ from coupling.study.execution import compute_point, compute_point_from_forces
 from coupling.study.point_stages import point_forces, two_stage
 from coupling.truck_side import TruckSide
 
-SMALL = {
-    "pavement.joint_spacing": "15 ft",
-    "analysis.output_spacing": "0.25 m",
-    "analysis.n_slabs_simulated": 5,
-    "analysis.transient_slabs": 1,
-    "traffic.years": 2,
-}
+SMALL = SMALL_PIPELINE
 OUTPUTS = (
     "peak_normalised_aggregate_load",
     "slab_cracking",

@@ -12,6 +12,18 @@ from coupling.scenario import Scenario
 from coupling.study import Study
 from dynapave.units import INCH, MPH
 
+#: A small real-pipeline scenario for study tests (15 ft slabs, 5 simulated, 2 years),
+#: with the faults' feedback through the fault levels on.
+SMALL_PIPELINE = {
+    "pavement.joint_spacing": "15 ft",
+    "analysis.output_spacing": "0.25 m",
+    "analysis.n_slabs_simulated": 5,
+    "analysis.transient_slabs": 1,
+    "traffic.years": 2,
+}
+#: The same without the feedback (one fault height per point).
+SMALL_NO_FEEDBACK = {**SMALL_PIPELINE, "analysis.fault_feedback": False}
+
 
 def closed_form_runner(scenario_toml: str) -> xr.Dataset:
     """Point outputs from closed forms of the scenario values (stands in for the pipeline).
