@@ -41,7 +41,13 @@ import casadi as ca
 import numpy as np
 
 from . import compiled
-from .compiler_cache import FileLock, atomic_write, compiler_identity, verified_entry
+from .compiler_cache import (
+    FileLock,
+    atomic_write,
+    compiler_identity,
+    remove_files,
+    verified_entry,
+)
 
 __all__ = ["FORMAT", "function", "function_key", "integrator", "load_or_build"]
 
@@ -74,16 +80,7 @@ def _corrupt(folder: str, key: str, why: str) -> None:
     sys.stderr.write(
         f"dynapave: stored function {key} in {folder} is corrupt ({why}); rebuilding it\n"
     )
-    names = [f"fn-{key}.json"]
-    try:
-        names += [n for n in os.listdir(folder) if n.startswith(f"fn-{key}-")]
-    except OSError:
-        pass
-    for name in names:
-        try:
-            os.unlink(os.path.join(folder, name))
-        except OSError:
-            pass
+    remove_files(folder, f"fn-{key}.json", f"fn-{key}-")
 
 
 def _store(folder: str, key: str, name: str, function: ca.Function) -> None:

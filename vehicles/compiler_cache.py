@@ -45,6 +45,7 @@ __all__ = [
     "lookup",
     "main",
     "read_record",
+    "remove_files",
     "source_key",
     "verified_entry",
 ]
@@ -165,17 +166,23 @@ def lookup(cache, key: str):
     return None if found is None else Path(found)
 
 
-def _remove_entry(cache: str, key: str) -> None:
-    names = [f"cc-{key}.json"]
+def remove_files(folder: str, record: str, prefix: str, suffix: str = "") -> None:
+    """Remove ``folder/record`` and every file of ``folder`` named ``prefix*suffix`` (an
+    entry's record and its files; missing files are fine)."""
+    names = [record]
     try:
-        names += [n for n in os.listdir(cache) if n.startswith(f"cc-{key}-") and n.endswith(".so")]
+        names += [n for n in os.listdir(folder) if n.startswith(prefix) and n.endswith(suffix)]
     except OSError:
         pass
     for name in names:
         try:
-            os.unlink(os.path.join(cache, name))
+            os.unlink(os.path.join(folder, name))
         except OSError:
             pass
+
+
+def _remove_entry(cache: str, key: str) -> None:
+    remove_files(cache, f"cc-{key}.json", f"cc-{key}-", ".so")
 
 
 def remove_entry(cache, key: str) -> None:
