@@ -126,6 +126,74 @@ def test_processes_storing_one_function_at_once_leave_one_valid_entry(tmp_path):
     assert not list(cache.glob(".tmp-*"))
 
 
+_BUILD_OR_LOAD = (
+    "import os, sys, casadi as ca\n"
+    "from vehicles import compiled, compiled_store\n"
+    "x = ca.SX.sym('x', 2)\n"
+    "e = ca.sin(x[0]) * ca.exp(x[1])\n"
+    "opts = compiled.jit_options(sys.argv[1])\n"
+    "def build():\n"
+    "    if sys.argv[2] == 'load':\n"
+    "        raise SystemExit('built instead of loaded')\n"
+    "    return ca.Function('f2', [x], [e], {**opts, 'jit_serialize': 'embed'})\n"
+    "f = compiled_store.load_or_build('f2', ('f2', repr(sorted(opts.items()))), build,"
+    " sys.argv[1])\n"
+    "with compiled.building():\n"
+    "    print(os.getcwd())\n"
+    "print(repr(float(f([0.5, 0.25]))))\n"
+)
+
+
+def _build_or_load(cache, mode, tmp_path):
+    """(private build folder, value) of a new process storing or loading one function."""
+    done = subprocess.run(
+        [sys.executable, "-c", _BUILD_OR_LOAD, str(cache), mode],
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0 and "corrupt" not in done.stderr, done.stderr[-800:]
+    folder, value = done.stdout.split()
+    return folder, value
+
+
+@needs_gcc
+def test_loading_a_stored_function_writes_nothing_outside_the_cache(tmp_path):
+    # CasADi loads an embedded library from the path it was built at, writing it there
+    # first if missing: built in the builder's private folder, a loading process wrote
+    # into that folder, which its owner empties (a spurious "corrupt" in parallel sweeps)
+    cache = tmp_path / "cache"
+    builder_folder, built = _build_or_load(cache, "build", tmp_path)
+    assert not os.path.exists(builder_folder)  # removed when the builder exited
+    (kept,) = cache.glob("fn-*.lib/*.so")
+    before = kept.stat().st_mtime_ns
+    loader_folder, loaded = _build_or_load(cache, "load", tmp_path)
+    assert loaded == built == repr(float(np.sin(0.5) * np.exp(0.25)))
+    assert not os.path.exists(builder_folder)  # the loader did not write there
+    assert kept.stat().st_mtime_ns == before  # nor rewrote the kept library
+    shutil.rmtree(kept.parent)  # a missing kept library: written again from the blob
+    _, again = _build_or_load(cache, "load", tmp_path)
+    assert again == built and kept.is_file()
+
+
+@needs_gcc
+def test_a_garbled_kept_library_is_detected_and_rebuilt(tmp_path, capfd):
+    cache = tmp_path / "cache"
+    calls = []
+    _cubic(cache, calls)
+    (kept,) = cache.glob("fn-*.lib/*.so")
+    size = kept.stat().st_size
+    kept.write_bytes(b"\0" * size)  # the same size, other bytes
+    g = _cubic(cache, calls)
+    said = capfd.readouterr().err
+    assert "corrupt (its file does not match its record); rebuilding" in said and calls == [1, 1]
+    assert float(g(V)) == pytest.approx(EXPECTED, rel=1e-15)
+    assert len(list(cache.glob("fn-*.lib/*.so"))) == 1
+    assert float(_cubic(cache, calls)(V)) == pytest.approx(EXPECTED, rel=1e-15)
+    assert calls == [1, 1]
+
+
 @pytest.mark.slow
 @needs_gcc
 def test_a_stored_truck_model_gives_the_same_forces_and_gradient(tmp_path, monkeypatch):

@@ -143,27 +143,37 @@ def _remove_own(folder: str, pid: int) -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def _empty(folder: str) -> None:
-    """Remove the build files: the libraries are loaded (mapped) already."""
+def _empty(folder: str, keep_libraries: bool = False) -> None:
+    """Remove the build files: the libraries are loaded (mapped) already; with
+    ``keep_libraries`` the shared libraries (``*.so``) stay."""
     for name in os.listdir(folder):
+        if keep_libraries and name.endswith(".so"):
+            continue
         with contextlib.suppress(OSError):
             os.unlink(os.path.join(folder, name))
 
 
 @contextlib.contextmanager
-def building():
+def building(folder: str | os.PathLike | None = None):
     """Run CasADi constructions that compile (integrators, ``reverse``) in the process's
     private build folder, so generated ``jit_tmp*.c`` and objects never land in the
-    current directory; serialised by a lock (the working directory is per process)."""
+    current directory; serialised by a lock (the working directory is per process).
+
+    ``folder``: build there instead (created if missing) and keep the shared libraries
+    CasADi loaded from it: a function serialised with its library embedded records the
+    library's path, and a later process deserialising it loads the file at that path if
+    it exists, else writes the embedded copy there (:mod:`vehicles.compiled_store`)."""
     with _LOCK:
         old = os.getcwd()
-        work = _workdir()
+        work = _workdir() if folder is None else os.fspath(folder)
+        if folder is not None:
+            os.makedirs(work, exist_ok=True)
         os.chdir(work)
         try:
             yield
         finally:
             os.chdir(old)
-            _empty(work)
+            _empty(work, keep_libraries=folder is not None)
 
 
 def _probe_marker(folder: Path) -> Path:
@@ -255,13 +265,14 @@ def resolve_jit(jit) -> bool:
 
 def cache_info(cache=None) -> dict:
     """``{"path": str, "files": int, "bytes": int}``: the compiled libraries stored
-    (``files``) and the bytes of the libraries and the stored functions
-    (:mod:`vehicles.compiled_store`)."""
+    (``files``) and the bytes of the libraries and the stored functions with their
+    libraries (:mod:`vehicles.compiled_store`)."""
     d = Path(cache) if cache is not None else cache_dir()
     files = sorted(d.glob("cc-*.so")) if d.is_dir() else []
     blobs = sorted(d.glob("fn-*.casadi")) if d.is_dir() else []
+    kept = sorted(d.glob("fn-*.lib/*.so")) if d.is_dir() else []
     size = 0
-    for f in files + blobs:
+    for f in files + blobs + kept:
         with contextlib.suppress(OSError):
             size += f.stat().st_size
     return {"path": str(d), "files": len(files), "bytes": size}
@@ -281,4 +292,6 @@ def clear_cache(cache=None) -> int:
                     removed += pattern == "cc-*.so"
                 except OSError:
                     pass
+        for folder in d.glob("fn-*.lib"):  # the stored functions' libraries
+            shutil.rmtree(folder, ignore_errors=True)
     return removed

@@ -17,14 +17,26 @@ and the compiler flags), the integration grid, CasADi's version and the compiler
 identity. Entries, beside the compiled libraries:
 
 - ``fn-<key>-<digest>.casadi``: the serialised function, named by its SHA-256 prefix;
-- ``fn-<key>.json``: the record (blob file name, full SHA-256, size, name, created).
+- ``fn-<key>.json``: the record (blob file name, full SHA-256, size, name, created, the
+  kept libraries' SHA-256);
+- ``fn-<key>.lib/``: the folder the function was built in, with the library it loaded.
+
+CasADi's blob records the path its library was loaded from, and deserialising loads the
+file at that path if one exists, else writes the embedded copy there first. So the
+function is built in its own folder of the cache (:func:`vehicles.compiled.building`
+with a folder), which nobody empties: a process loading it reads that file and writes
+nothing. (Built in a process's private folder, which that process empties after each
+build and removes at exit, a loading process wrote the library into the other's
+folder, which could be emptied before the ``dlopen``: a spurious "corrupt" and a
+rebuild, seen about once in five sweeps on two workers.) Whoever builds or loads an
+entry holds its lock, so the file at that path is written by one process at a time.
 
 As in the compiled-model cache an entry is used only when its record parses and the
-blob's SHA-256 and size match (a corrupt entry is removed and built again, one line on
-stderr); a file lock (``fn-<key>.lock``) lets one process build while another waits,
-and the blob is renamed into place before its record. An unwritable folder builds
-without storing. Deserialisation runs in the private build folder
-(:func:`vehicles.compiled.building`), as construction does.
+blob's SHA-256 and size match, and so do the kept libraries' (a corrupt entry is removed
+and built again, one line on stderr); a file lock (``fn-<key>.lock``) lets one process
+build while another waits, and the blob is renamed into place before its record. An
+unwritable folder builds without storing. Deserialisation runs in the process's private
+build folder (:func:`vehicles.compiled.building`), as construction does.
 """
 
 from __future__ import annotations
@@ -32,6 +44,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import sys
 import time
 from collections.abc import Callable, Iterable
@@ -45,6 +58,8 @@ from .compiler_cache import (
     FileLock,
     atomic_write,
     compiler_identity,
+    file_digest,
+    read_record,
     remove_files,
     verified_entry,
 )
@@ -52,7 +67,7 @@ from .compiler_cache import (
 __all__ = ["FORMAT", "function", "function_key", "integrator", "load_or_build"]
 
 #: Version of the entries' layout (part of the key).
-FORMAT = "dynapave-function-1"
+FORMAT = "dynapave-function-2"  # 2: built in its own kept folder
 
 
 def function_key(parts: Iterable[str | bytes]) -> str:
@@ -69,11 +84,35 @@ def function_key(parts: Iterable[str | bytes]) -> str:
 
 def _lookup(folder: str, key: str) -> str | None:
     """The valid blob's path for ``key``, or None; a corrupt entry is removed."""
-    found = verified_entry(os.path.join(folder, f"fn-{key}.json"), "blob")
-    if found is not False:
+    record = os.path.join(folder, f"fn-{key}.json")
+    found = verified_entry(record, "blob")
+    if found is None:
+        return None
+    if found is not False and _libraries_match(record, _library_folder(folder, key)):
         return found
     _corrupt(folder, key, "its file does not match its record")
     return None
+
+
+def _library_digests(library_folder: str) -> dict:
+    """``{file name: SHA-256}`` of the shared libraries in ``library_folder``."""
+    names = sorted(n for n in os.listdir(library_folder) if n.endswith(".so"))
+    return {n: file_digest(os.path.join(library_folder, n))[0] for n in names}
+
+
+def _libraries_match(record: str, library_folder: str) -> bool:
+    """Whether each kept library the record lists, where present, has its SHA-256 (one
+    that is missing is written again from the blob's embedded copy on loading)."""
+    try:
+        with open(record, encoding="utf-8") as f:
+            listed = read_record(f.read()).get("libraries", {})
+        for name, digest in listed.items():
+            path = os.path.join(library_folder, name)
+            if os.path.exists(path) and file_digest(path)[0] != digest:
+                return False
+    except (OSError, ValueError, AttributeError):
+        return False
+    return True
 
 
 def _corrupt(folder: str, key: str, why: str) -> None:
@@ -81,9 +120,16 @@ def _corrupt(folder: str, key: str, why: str) -> None:
         f"dynapave: stored function {key} in {folder} is corrupt ({why}); rebuilding it\n"
     )
     remove_files(folder, f"fn-{key}.json", f"fn-{key}-")
+    shutil.rmtree(_library_folder(folder, key), ignore_errors=True)
+
+
+def _library_folder(folder: str, key: str) -> str:
+    """Where the function of ``key`` is built and its library kept."""
+    return os.path.join(folder, f"fn-{key}.lib")
 
 
 def _store(folder: str, key: str, name: str, function: ca.Function) -> None:
+    libraries = _library_digests(_library_folder(folder, key))
     text = function.serialize().encode()
     digest = hashlib.sha256(text).hexdigest()
     blob = f"fn-{key}-{digest[:12]}.casadi"
@@ -98,6 +144,7 @@ def _store(folder: str, key: str, name: str, function: ca.Function) -> None:
             "sha256": digest,
             "size": len(text),
             "function": name,
+            "libraries": libraries,
             "casadi": ca.__version__,
             "created": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         }
@@ -129,7 +176,9 @@ def load_or_build(
                 except RuntimeError as err:
                     first = (str(err).strip().splitlines() or [""])[0][:200]
                     _corrupt(folder, key, f"CasADi could not read it: {first}")
-            with compiled.building():  # serialised while its library is still on disk
+            library_folder = _library_folder(folder, key)
+            shutil.rmtree(library_folder, ignore_errors=True)  # an earlier entry's
+            with compiled.building(library_folder):  # serialised with its library kept
                 function = build()
                 try:
                     _store(folder, key, name, function)
