@@ -87,21 +87,30 @@ def _dask_client(scheduler, n_workers: int | None):
     from distributed import Client, LocalCluster
 
     if scheduler is None:
+        from coupling.study import worker_start
+
         n = n_workers or os.cpu_count() or 1
-        with (
-            dask.config.set(LOCAL_CLUSTER_CONFIG),
-            LocalCluster(
-                n_workers=n,
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                dashboard_address=None,
-            ) as cluster,
-            # not the default client: xarray's file locks in this process stay local (the
-            # slab results are written in a thread meanwhile, coupling.study.slab_thread)
-            Client(cluster, set_as_default=False) as client,
-        ):
-            yield client
+        config = dict(LOCAL_CLUSTER_CONFIG)
+        forked = worker_start.forkserver_available()
+        if forked:  # workers forked from one process that imported the pipeline
+            config.update(worker_start.FORKSERVER_CONFIG)
+        with dask.config.set(config):
+            if forked:
+                worker_start.prepare_forkserver()
+            with (
+                LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    env=worker_start.worker_environment(),
+                ) as cluster,
+                # not the default client: xarray's file locks in this process stay local
+                # (the slab results are written in a thread meanwhile, slab_thread)
+                Client(cluster, set_as_default=False) as client,
+            ):
+                yield client
     elif isinstance(scheduler, Client):
         yield scheduler
     else:

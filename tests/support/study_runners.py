@@ -109,3 +109,19 @@ def speed_study() -> Study:
         fixed={"analysis.fault_feedback": False},
         name="speed",
     )
+
+
+def where_runner(scenario_toml: str) -> xr.Dataset:
+    """:func:`closed_form_runner`, first writing ``seen-<pid>.json`` in the working
+    directory: the worker's cache setting and whether the slab package was imported
+    before the point (by the workers' preload)."""
+    import json
+    import sys
+
+    seen = {
+        "cache": os.environ.get("DYNAPAVE_CACHE"),
+        "preloaded": "pavement.rigid" in sys.modules,
+    }
+    with open(f"seen-{os.getpid()}.json", "w", encoding="utf-8") as f:
+        json.dump(seen, f)
+    return closed_form_runner(scenario_toml)

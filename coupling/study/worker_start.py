@@ -1,0 +1,92 @@
+"""How a study's local Dask workers start: forked from a server process that imported
+the sweep's modules once.
+
+By default a local cluster spawns each worker as a new interpreter, which then imports
+the pipeline (numpy, scipy, xarray, casadi, Dask, the slab and truck packages): about
+1.4 s of CPU per worker, plus the slab modules on its first point, all while the client
+builds the slab model on the same cores. With the ``forkserver`` start method
+(:data:`FORKSERVER_CONFIG`) Python starts one server process that imports
+:data:`PRELOAD` once, and forks each worker from it: measured on the 24-point base-case
+sweep on two workers, 3.5-4 s less CPU in all (the server's imports 1.2-1.6 s, each
+worker 2 s less; ``benchmarks/bench_sweep.py``).
+
+A forked worker gets the client's working directory and module path of the moment it
+starts (Python sends them with each new process), but inherits the server's
+environment, which is the client's of the moment the server started (with the first
+local cluster of the process). So each cluster's workers are given this process's
+dynapave settings of now (:func:`worker_environment`: the cache folder, the
+compiled-model switch). The server also keeps the modules as first imported: code
+edited after that reaches new workers only in a new Python process. Where
+``forkserver`` is not available (Windows), workers are spawned as before.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+
+__all__ = [
+    "FORKSERVER_CONFIG",
+    "PRELOAD",
+    "forkserver_available",
+    "prepare_forkserver",
+    "worker_environment",
+]
+
+#: Modules the server process imports before forking workers: Dask's own (as Dask
+#: preloads them for ``forkserver``), the file formats' and the modules a rigid
+#: point imports on its first run (pipeline, slab, road and truck); one that cannot be
+#: imported is left out by Python.
+PRELOAD = (
+    "distributed",
+    "dask",
+    "dask.array",
+    "numpy",
+    "pandas",
+    "xarray",
+    "h5py",
+    "h5netcdf",
+    "scipy.io",
+    "scipy.fftpack",
+    "casadi",
+    "coupling.study.execution",
+    "coupling.run",
+    "coupling.setup",
+    "coupling.pipeline",
+    "coupling.truck_side",
+    "coupling.simulators",
+    "coupling.climate",
+    "coupling.scenario.plausibility",
+    "pavement.rigid",
+    "pavement.road",
+    "vehicles",
+    "vehicles.simulation",
+    "vehicles.library",
+    "vehicles.compiled_store",
+)
+
+#: Dask configuration selecting the start method (with the cluster's other settings).
+FORKSERVER_CONFIG = {"distributed.worker.multiprocessing-method": "forkserver"}
+
+#: The environment variables through which dynapave is set up; "" stands for unset.
+DYNAPAVE_VARIABLES = ("DYNAPAVE_CACHE", "DYNAPAVE_JIT")
+
+
+def forkserver_available() -> bool:
+    """Whether this platform has the ``forkserver`` start method."""
+    return "forkserver" in multiprocessing.get_all_start_methods()
+
+
+def prepare_forkserver() -> None:
+    """Have the ``forkserver`` server import :data:`PRELOAD` when it starts (call
+    before the first local cluster; a server already running keeps its modules)."""
+    from distributed.utils import get_mp_context
+
+    get_mp_context().set_forkserver_preload(list(PRELOAD))
+
+
+def worker_environment() -> dict[str, str]:
+    """This process's dynapave variables for the workers (``""`` for an unset one,
+    which dynapave reads as unset), so a worker forked from a server started earlier
+    does not keep the values of that time."""
+    return {name: os.environ.get(name, "") for name in DYNAPAVE_VARIABLES}
