@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import ctypes
 import functools
 import os
 import shlex
@@ -47,6 +48,7 @@ __all__ = [
     "cache_info",
     "clear_cache",
     "compiler_works",
+    "helper_library",
     "jit_options",
     "resolve_jit",
     "say_interpreted",
@@ -215,6 +217,32 @@ def _probe() -> bool:
         return float(f(1.5)) == 3.0
     except RuntimeError:
         return False
+
+
+@functools.cache
+def helper_library(name: str, source: str) -> ctypes.CDLL | None:
+    """The C helper ``source`` (one file of C, named ``name``) compiled once per machine
+    through the compiled-model cache (:func:`vehicles.compiler_cache.compile_cached`, keyed
+    by its source) and loaded; kept loaded for the process. None where no compiler works
+    or the build fails. The small C pieces that CasADi calls while a truck runs
+    (:mod:`vehicles.interrupts`, :mod:`vehicles.call_timing`) come from here."""
+    from .compiler_cache import compile_cached
+
+    if not compiler_works():
+        return None
+    cache = str(cache_dir().absolute())
+    tag = f"casadi-{ca.__version__}"
+    try:
+        with building():
+            with open(f"{name}.c", "w", encoding="utf-8") as f:
+                f.write(source)
+            out = os.path.abspath(f"{name}.so")
+            args = ["-O2", "-fPIC", "-c", f"{name}.c", "-o", out]
+            if compile_cached(cache, tag, COMPILER, args) != 0:
+                return None
+            return ctypes.CDLL(out)  # mapped: building() may remove the file
+    except OSError:
+        return None
 
 
 def _use_portable_flags() -> None:

@@ -31,9 +31,8 @@ import threading
 import casadi as ca
 
 from . import compiled
-from .compiler_cache import compile_cached
 
-__all__ = ["SYMBOL", "available", "check_pointer", "unchecked"]
+__all__ = ["SYMBOL", "available", "check_pointer", "libcasadi_path", "unchecked"]
 
 #: libcasadi's exported pointer to the Ctrl+C check (C++ name, mangled by the Itanium ABI)
 SYMBOL = "_ZN6casadi16InterruptHandler16checkInterruptedE"
@@ -43,10 +42,9 @@ _SOURCE = "/* CasADi's Ctrl+C check while a truck runs: never interrupted */\n" 
 )
 _LOCK = threading.Lock()
 _STATE = {"depth": 0, "saved": None}
-_KEEP: list = []  # the loaded helper library, never unloaded while CasADi may call it
 
 
-def _libcasadi() -> str | None:
+def libcasadi_path() -> str | None:
     """The path of the libcasadi this process loaded (or the one beside CasADi's module)."""
     try:
         with open("/proc/self/maps", encoding="utf-8") as f:
@@ -65,7 +63,7 @@ def _libcasadi() -> str | None:
 @functools.cache
 def check_pointer() -> ctypes.c_void_p | None:
     """CasADi's Ctrl+C check pointer (a ``ctypes.c_void_p`` in libcasadi), or None."""
-    path = _libcasadi()
+    path = libcasadi_path()
     if path is None:
         return None
     try:
@@ -77,23 +75,11 @@ def check_pointer() -> ctypes.c_void_p | None:
 @functools.cache
 def _not_interrupted() -> int | None:
     """Address of the C function answering "not interrupted", or None without a compiler."""
-    if not compiled.compiler_works():
-        return None
-    cache = str(compiled.cache_dir().absolute())
-    tag = f"casadi-{ca.__version__}"
+    library = compiled.helper_library("not_interrupted", _SOURCE)
     try:
-        with compiled.building():
-            with open("not_interrupted.c", "w", encoding="utf-8") as f:
-                f.write(_SOURCE)
-            out = os.path.abspath("not_interrupted.so")
-            args = ["-O2", "-fPIC", "-c", "not_interrupted.c", "-o", out]
-            if compile_cached(cache, tag, compiled.COMPILER, args) != 0:
-                return None
-            library = ctypes.CDLL(out)  # mapped: building() may remove the file
         function = library.dynapave_not_interrupted
-    except (OSError, AttributeError):
+    except AttributeError:  # no library (None) or no such function
         return None
-    _KEEP.append(library)
     return ctypes.cast(function, ctypes.c_void_p).value
 
 

@@ -37,7 +37,7 @@ from dynapave.errors import ScenarioError, SolverError
 from dynapave.parameters import Parameter
 from dynapave.units import MPH, to_si
 
-from . import compiled, compiled_store, interrupts
+from . import call_timing, compiled, compiled_store, interrupts
 from .adjoint import adjoint_function
 from .assembly import FORCE_SCALE
 from .library import AxleGeometry, AxleGeometryJacobian, Vehicle
@@ -268,11 +268,15 @@ class Simulator:
         other.default_values = p
         return other
 
+    @contextlib.contextmanager
     def unchecked(self):
         """A block for calls of this Simulator's functions (:attr:`function`,
-        :attr:`function_with_states`, :meth:`adjoint`): compiled, CasADi's per-call
-        Ctrl+C check is suspended there (:mod:`vehicles.interrupts`; the same numbers)."""
-        return interrupts.unchecked() if self.jit else contextlib.nullcontext()
+        :attr:`function_with_states`, :meth:`adjoint`): CasADi's CPU timer of every call is
+        suspended there (:mod:`vehicles.call_timing`) and, compiled, its per-call Ctrl+C
+        check (:mod:`vehicles.interrupts`); the same numbers."""
+        check = interrupts.unchecked() if self.jit else contextlib.nullcontext()
+        with check, call_timing.untimed():
+            yield
 
     def reverse(self, n_seeds: int = 1) -> ca.Function:
         """``function.reverse(n_seeds)`` (IDAS adjoint), kept so it is built (and with
