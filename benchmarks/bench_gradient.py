@@ -18,7 +18,16 @@ or an optimiser loop. Wall times on a shared VM vary with CPU steal, so CPU seco
 this process (which exclude the compiler's subprocess) are printed too; each figure is
 the best of ``REPEAT`` calls.
 
-Result now (CPU, best of 4 calls per figure, the code before this round run right after
+Result now (CPU, best of 3 calls per figure, two runs alternating with
+``DYNAPAVE_CASADI_CPU_TIMES=1``, the code before, load average 3.0-3.8 on the 2 cores):
+one output 2.58-2.80 s against a 0.74-0.75 s forward = 3.47-3.73 (before 3.07-3.17 s
+against 0.86-0.91 s = 3.47-3.57), three outputs 3.53-3.81 s = 4.75-5.07 (before
+4.51-4.70 s = 4.95-5.47). CasADi's CPU timer suspended (below) takes 13-18 % off the
+forward evaluation, 9-19 % off one output's gradient and 19-22 % off three outputs', so
+the ratio stays about where it was (or rises a little) while both take less CPU: the
+target 2.5 is not reached (see "Where a gradient's time goes").
+
+Previous round (CPU, best of 4 calls per figure, the code before that round run right after
 in the same session, load average 3.3-3.4 on the 2 cores): one output 3.96 s = 3.84
 forward evaluations (forward 1.03 s; before 4.55 s = 4.16), three outputs 4.75 s = 4.60
 (before 5.82 s = 5.32); post-processing 0.65 s and 0.73 s (before 1.07 s and 1.23 s),
@@ -36,7 +45,15 @@ forward runs and sweeps also without CasADi's per-call Ctrl+C check
 5 calls, ``BENCH_REPEAT=5``); one run gave 2.42 and 3.40 because its forward came out at
 1.30 s (the same gradient, 3.16 s): the forward's own spread, not a gain.
 
-Where a gradient's time goes now (base case, one output, CPU s): forces 0.42 (the 2
+Where a gradient's time goes now (base case, one output, CPU s, load average 2, two calls
+each): forces 0.26-0.28 (0.34-0.49 with CasADi's timers) + post-processing 0.64-0.66
+(0.9-1.1) + IDAS adjoint 1.62-2.00 (2.21-2.52); three outputs: forces 0.40-0.49,
+post-processing 1.13-1.46, adjoint 2.46-2.55 (2.93-2.97). The two sweeps alone are 2.2-2.7
+forward evaluations, and their backward steps are set by the seeds (below: the restart's
+initial step is not what costs), so the target needs fewer seeded stations or a looser
+backward tolerance, both changes of the results.
+
+Before this round (base case, one output, CPU s): forces 0.42 (the 2
 fault levels the outputs use, with their states) + post-processing 0.65-0.9 (the fatigue
 law and its slope 0.25-0.3, the pass with the maximising positions 0.19, the products
 0.21, the stress ratios 0.07) + IDAS adjoint 2.8-3.0 (2 sweeps of 1.35-1.5 s). One sweep is
@@ -53,6 +70,22 @@ tolerance the two sweeps alone are 2.5-2.8 forward evaluations: the target 2.5 i
 reached.
 
 Tried and kept:
+
+- CasADi's CPU timer of every call suspended in truck runs and adjoint sweeps
+  (``Simulator.unchecked``, :mod:`vehicles.call_timing`): CasADi 3.8 times each call of
+  the DAE functions with the C library's ``clock()``, a system call (the process's CPU
+  clock, summed over threads under a kernel lock). ``perf`` of one backward sweep (quick
+  case): 18 % in the kernel for that call, 4.8 % the wall clock (vDSO), 3.6 % mutexes;
+  the compiled DAE functions 27 %, the vector operations 13 %, the QR solves 12 %, IDAS
+  8 %. 2.2 million ``clock()`` calls in one forward evaluation and two gradients of the
+  quick case, 5.5 million in the base case's. libcasadi's slot for ``clock`` (found from
+  its ELF relocations) points at a C function answering 0 for the block: the same
+  numbers to the bit (tested; the base case ``dynapave run --json`` summary identical
+  with and without, and to the code before), CasADi's ``t_proc_*`` statistics read 0.
+  Measured in one process alternating (load average 0.8-1.0, the slot swapped for the
+  whole calls): quick case forward 0.44-0.45 s -> 0.24-0.25 s, one output 1.04-1.12 s ->
+  0.78 s; base case forward 0.89-1.00 s -> 0.74-0.75 s, one output 3.06-3.18 s ->
+  2.68-2.73 s, three 4.19-4.40 s -> 3.70-3.87 s;
 
 - the adjoint sweep starts from the forward run's states (``Simulator.adjoint``,
   :mod:`vehicles.adjoint`): CasADi's reverse mode of the whole force function evaluated
@@ -101,6 +134,24 @@ Post-processing 8.1 s -> 1.1 s (one output) and 1.6 s (three), now 0.8-1.0 s and
 Tried and dropped (one sweep, one seed, CPU s; the first five against 1.6-1.8 s, the
 others against this round's sweep):
 
+- a larger initial step for the backward problem after each seed: CasADi adds a seed to
+  the backward state and calls ``IDAReInitB``, so IDAS restarts at order 1 with its own
+  estimate (about 2e-9 m); a small library loaded into the global scope took those calls
+  (symbol interposition: counted, 1654 a sweep in the base case), called IDAS's own and
+  set ``IDASetInitStep`` on the backward problem from its last step before the seed
+  (only when the seed's station lies within that last step, so not at the start of a
+  sweep). Quick case, one output, both sweeps: 113 791 backward steps with IDAS's
+  estimate, 110 185 with the last step, 110 034 with 0.3 of it, 110 631 with 0.1 (3 %
+  fewer), CPU within the noise (1.01-1.16 s against 1.01-1.05 s), derivatives moved by
+  1.6e-6 to 1e-5 relative; in the base case the last step made IDAS fail ("error test
+  failed repeatedly", at s = 169.7 m with h = 3.3e-8 m), and the step counts stayed: a
+  seeded sweep takes 85 steps per 0.1 m station interval (median 67), the same sweep's
+  stretch without seeds 30 and the forward run about 35; with the last step the error
+  test failed 4 637 times a sweep against 827 (the restarted problem needs steps of
+  about 1e-8 m whatever it starts from: each seed starts a fast transient that the
+  order-1 restart must resolve at rtol 1e-8). Consistent derivatives after each seed
+  (``IDACalcIC`` on the backward problem after the reinit) gave 61 394 steps against
+  61 221: not the derivatives either. Dropped with the library;
 - forward sensitivities instead of the adjoint (10 directions, no restarts at the
   stations): 4.5 s per level, and 23 s to build;
 - no error control on the backward quadratures (``quad_err_con`` off): 1.52 s, but

@@ -5,9 +5,10 @@ Jacobian and quadrature of a truck run or an adjoint sweep: ``FStats::tic`` and 
 around ``OracleFunction::calc_function``), in wall time and in CPU time, and no option
 switches it off. The CPU time is the C library's ``clock()``: on Linux a system call
 (``clock_gettime`` of the process's CPU clock) in which the kernel sums the CPU time of
-every thread under a lock. About 2.2 million calls in a short gradient; 16-25 % of the
-CPU of the base case's truck runs and 12-14 % of a gradient's (measured,
-``benchmarks/bench_gradient.py``), the numbers the same to the bit.
+every thread under a lock: 5.5 million calls in a forward evaluation and two gradients
+of the base case, 13-25 % of the CPU of its truck runs and 9-22 % of a gradient's
+(``benchmarks/bench_gradient.py``); with the timer suspended the numbers are the same to
+the bit.
 
 :func:`untimed` points libcasadi's reference to ``clock`` (its slot in libcasadi's global
 offset table, found from the library's ELF relocations) at a one-line C function
