@@ -13,7 +13,7 @@ module sets) at a one-line C function answering "not interrupted" and restores i
 the block ends, also on an error; a Ctrl+C pressed meanwhile is raised by Python as the
 call returns, after the truck run. Nothing else of CasADi changes (the residuals, their
 order and IDAS's path are untouched). The C function is compiled once per machine through
-the compiled-model cache (:func:`vehicles.compiler_cache.compile_cached`); where no
+the compiled-model cache (:func:`vehicles.compiled.helper_library`); where no
 compiler works or the CasADi build does not export the pointer, :func:`unchecked` changes
 nothing. Nested and concurrent blocks (threads) share one suspension: the pointer is
 restored when the last block ends.
