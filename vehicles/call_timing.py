@@ -14,10 +14,10 @@ the bit.
 offset table, found from the library's ELF relocations) at a one-line C function
 answering 0, and restores it when the block ends, also on an error. Nothing else of CasADi
 changes: ``clock`` is called only by those timers in libcasadi (CasADi 3.8.2, checked
-with ``objdump``), so only the CPU times CasADi records for calls made in the block
-(``t_proc_*`` in ``Function.stats()``) read 0; its wall times stay. The C function is
-compiled once per machine through the compiled-model cache
-(:func:`vehicles.compiled.helper_library`). :func:`untimed` changes nothing where no
+with ``objdump``), so only the CPU times CasADi records for calls made while a block is
+open, in any thread of the process (``t_proc_*`` in ``Function.stats()``), read 0; its
+wall times stay. The C function is compiled once per machine through the compiled-model
+cache (:func:`vehicles.compiled.helper_library`). :func:`untimed` changes nothing where no
 compiler works, libcasadi is not a 64-bit little-endian ELF library (x86-64 or AArch64),
 its slot does not hold the C library's ``clock`` (bound at load: Python loads extensions
 with ``RTLD_NOW``) or lies in a read-only part (RELRO), or the environment variable
