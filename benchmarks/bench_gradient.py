@@ -22,10 +22,13 @@ Result now (CPU, best of 3 calls per figure, two runs alternating with
 ``DYNAPAVE_CASADI_CPU_TIMES=1``, the code before, load average 3.0-3.8 on the 2 cores):
 one output 2.58-2.80 s against a 0.74-0.75 s forward = 3.47-3.73 (before 3.07-3.17 s
 against 0.86-0.91 s = 3.47-3.57), three outputs 3.53-3.81 s = 4.75-5.07 (before
-4.51-4.70 s = 4.95-5.47). CasADi's CPU timer suspended (below) takes 13-18 % off the
-forward evaluation, 9-19 % off one output's gradient and 19-22 % off three outputs', so
-the ratio stays about where it was (or rises a little) while both take less CPU: the
-target 2.5 is not reached (see "Where a gradient's time goes").
+4.51-4.70 s = 4.95-5.47). Two more such runs at load average 0.6-1.1: one output
+2.68-3.01 s against 0.77-0.99 s = 3.04-3.49 (before 3.39-3.42 s against 0.90-0.92 s =
+3.70-3.75), three outputs 3.43-3.99 s = 4.03-4.48 (before 4.82-5.24 s = 5.34-5.68).
+CasADi's CPU timer suspended (below) takes 13-18 % off the forward evaluation (one run's
+forward came out at 0.99 s: its spread), 9-22 % off one output's gradient and 17-35 % off
+three outputs', so the ratio moves little while both take less CPU: the target 2.5 is
+not reached (see "Where a gradient's time goes").
 
 Previous round (CPU, best of 4 calls per figure, the code before that round run right after
 in the same session, load average 3.3-3.4 on the 2 cores): one output 3.96 s = 3.84
