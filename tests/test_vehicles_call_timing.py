@@ -119,6 +119,16 @@ def test_switched_off_by_the_environment(monkeypatch):
 
 
 @needs_hook
+def test_switched_off_for_a_casadi_version_not_checked(monkeypatch):
+    slot = _slot()
+    before = slot.value
+    monkeypatch.setattr(ca, "__version__", "3.9.0")
+    assert not call_timing.available()
+    with call_timing.untimed():
+        assert slot.value == before
+
+
+@needs_hook
 @pytest.mark.parametrize("jit", [True, False])
 def test_truck_runs_and_adjoints_are_the_same_to_the_bit(tmp_path, monkeypatch, jit):
     monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))

@@ -21,8 +21,10 @@ cache (:func:`vehicles.compiled.helper_library`). :func:`untimed` changes nothin
 compiler works, libcasadi is not a 64-bit little-endian ELF library (x86-64 or AArch64),
 its slot does not hold the C library's ``clock`` (bound at load: Python loads extensions
 with ``RTLD_NOW``) or lies in a read-only part (RELRO), or the environment variable
-``DYNAPAVE_CASADI_CPU_TIMES`` is ``1`` (CasADi keeps its CPU times). Nested and
-concurrent blocks (threads) share one suspension, restored when the last block ends.
+``DYNAPAVE_CASADI_CPU_TIMES`` is ``1`` (CasADi keeps its CPU times), and for a CasADi
+version other than those of :data:`CHECKED_CASADI` (another version might call ``clock``
+for more than its timers). Nested and concurrent blocks (threads) share one suspension,
+restored when the last block ends.
 """
 
 from __future__ import annotations
@@ -34,9 +36,14 @@ import os
 import struct
 import threading
 
+import casadi as ca
+
 from . import compiled, interrupts
 
-__all__ = ["ENV", "available", "clock_slots", "untimed"]
+__all__ = ["CHECKED_CASADI", "ENV", "available", "clock_slots", "untimed"]
+
+#: CasADi versions whose libcasadi calls ``clock`` only in its timers (``objdump``).
+CHECKED_CASADI = ("3.8.2",)
 
 #: Environment variable: ``1`` (or ``on``) keeps CasADi's CPU times of every call.
 ENV = "DYNAPAVE_CASADI_CPU_TIMES"
@@ -163,6 +170,8 @@ def _no_clock() -> int | None:
 
 
 def _wanted() -> bool:
+    if ca.__version__ not in CHECKED_CASADI:
+        return False
     return os.environ.get(ENV, "").strip().lower() not in ("1", "on", "yes", "true")
 
 
