@@ -7,10 +7,12 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from support.study_runners import where_runner
 
 from coupling.study import Study, run_study
 from coupling.study.worker_start import PRELOAD, forkserver_available, worker_environment
+from dynapave.errors import ScenarioError
 
 
 def test_workers_have_the_settings_of_now_and_the_preloaded_modules(tmp_path, monkeypatch):
@@ -38,3 +40,11 @@ def test_an_unset_variable_goes_to_the_workers_as_empty(monkeypatch):
     monkeypatch.setenv("DYNAPAVE_JIT", "0")
     assert worker_environment() == {"DYNAPAVE_CACHE": "", "DYNAPAVE_JIT": "0"}
     assert "pavement.rigid" in PRELOAD and "coupling.study.execution" in PRELOAD
+
+
+def test_spawned_workers_on_request_and_a_bad_value_is_named(monkeypatch):
+    monkeypatch.setenv("DYNAPAVE_WORKER_START", "spawn")
+    assert not forkserver_available()
+    monkeypatch.setenv("DYNAPAVE_WORKER_START", "fork")
+    with pytest.raises(ScenarioError, match="DYNAPAVE_WORKER_START = 'fork': valid are"):
+        forkserver_available()

@@ -17,7 +17,8 @@ local cluster of the process). So each cluster's workers are given this process'
 dynapave settings of now (:func:`worker_environment`: the cache folder, the
 compiled-model switch). The server also keeps the modules as first imported: code
 edited after that reaches new workers only in a new Python process. Where
-``forkserver`` is not available (Windows), workers are spawned as before.
+``forkserver`` is not available (Windows), or ``DYNAPAVE_WORKER_START=spawn``
+(:data:`START_ENV`), workers are spawned as before.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import os
 __all__ = [
     "FORKSERVER_CONFIG",
     "PRELOAD",
+    "START_ENV",
     "forkserver_available",
     "prepare_forkserver",
     "worker_environment",
@@ -68,13 +70,25 @@ PRELOAD = (
 #: Dask configuration selecting the start method (with the cluster's other settings).
 FORKSERVER_CONFIG = {"distributed.worker.multiprocessing-method": "forkserver"}
 
+#: Environment variable: ``spawn`` starts each local worker as a new interpreter;
+#: ``forkserver`` (the default where available) forks them from the preloaded server.
+START_ENV = "DYNAPAVE_WORKER_START"
+
 #: The environment variables through which dynapave is set up; "" stands for unset.
 DYNAPAVE_VARIABLES = ("DYNAPAVE_CACHE", "DYNAPAVE_JIT")
 
 
 def forkserver_available() -> bool:
-    """Whether this platform has the ``forkserver`` start method."""
-    return "forkserver" in multiprocessing.get_all_start_methods()
+    """Whether local workers are forked from the server: the platform has the
+    ``forkserver`` start method and :data:`START_ENV` does not ask for ``spawn``."""
+    method = os.environ.get(START_ENV, "").strip().lower() or "forkserver"
+    if method not in ("forkserver", "spawn"):
+        from dynapave.errors import ScenarioError
+
+        raise ScenarioError(
+            f"{START_ENV} = {method!r}: valid are 'forkserver' (the default) or 'spawn'"
+        )
+    return method == "forkserver" and "forkserver" in multiprocessing.get_all_start_methods()
 
 
 def prepare_forkserver() -> None:
