@@ -308,3 +308,23 @@ def test_cache_directory_follows_xdg_cache_home(tmp_path, monkeypatch):
     xr.testing.assert_identical(a, b)
     assert len(list(where.glob("slab-*.nc"))) == 1
     assert clear_cache(where) == 1 and clear_cache(tmp_path / "missing") == 0
+
+
+def test_the_slab_results_do_not_depend_on_the_blas_threads(tmp_path):
+    # the dense products and solves run on one BLAS thread (pavement.rigid.slab.
+    # one_blas_thread): a machine with more cores, or a study's client beside its
+    # workers, gets the numbers of a single-threaded process to the bit
+    from threadpoolctl import threadpool_limits
+
+    kw = dict(joint_spacing="15 ft", n_slabs=3, element_size=0.14)
+    positions = np.arange(-4.0, 9.0, 0.5)
+    results = []
+    for threads in (1, 2):
+        with threadpool_limits(threads, user_api="blas"):
+            slab = SlabModel(**kw)
+            ds = slab.axle_influence(positions, tires_per_side=2, cache_dir=False)
+            thermal = slab.thermal_stress("1 degF/in", cache_dir=False)
+            lte = slab.load_transfer_efficiency(slab.joint_stiffness)
+        results.append((ds.stress_bottom_xx.values, thermal.stress_bottom_xx.values, lte))
+    (a, b, c), (d, e, f) = results
+    assert np.array_equal(a, d) and np.array_equal(b, e) and c == f

@@ -34,6 +34,7 @@ import numpy as np
 import scipy.optimize as so
 import scipy.sparse as sp
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from dynapave.errors import ScenarioError
 from dynapave.units import to_si
@@ -71,6 +72,17 @@ LTE_PLATE_AREA = np.pi * 0.15**2
 PLAN_DIMENSIONS = ("joint_spacing", "lane_width")
 
 _CACHE_VERSION = "slab-3"  # slab-3: joint LTE as a fraction in the key and attributes
+
+
+def one_blas_thread():
+    """A block in which BLAS and LAPACK run on one thread: the slab model's dense products
+    and solves (joint coupling, calibration, responses) then give the same numbers to
+    the bit whatever the machine's cores and thread settings (OpenBLAS's threaded LU
+    and products round differently: 5e-13 relative in the influence functions with two
+    threads), and a study's client building slab models beside its workers does not
+    oversubscribe the cores (two BLAS threads there took 1.2-2 s more CPU waiting for
+    each other); one thread costs 0.3 s more of a 4.6 s base-case build on two cores."""
+    return threadpool_limits(1, user_api="blas")
 
 
 def _input(name, value):
@@ -180,18 +192,22 @@ class SlabModel:
         if name in SlabModel._LAZY and not self.__dict__.get("_building", True):
             self._building = True
             try:
-                self._build()
-                t0 = time.perf_counter()
-                kj = self._joint_stiffness_given
-                self.joint_stiffness = (
-                    kj if kj is not None else self._calibrate(self._lte_requested)
-                )
-                self._coupled = self._coupling_operator(self.joint_stiffness)
-                self.timings["joint_calibration"] = time.perf_counter() - t0
+                with one_blas_thread():
+                    self._build_and_couple()
             finally:
                 self._building = False
             return self.__dict__[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def _build_and_couple(self):
+        """The FE model, the joint stiffness (calibrated to the LTE unless given) and the
+        joints' coupling operator."""
+        self._build()
+        t0 = time.perf_counter()
+        kj = self._joint_stiffness_given
+        self.joint_stiffness = kj if kj is not None else self._calibrate(self._lte_requested)
+        self._coupled = self._coupling_operator(self.joint_stiffness)
+        self.timings["joint_calibration"] = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ building
     def _grid(self):
@@ -288,7 +304,8 @@ class SlabModel:
         if self.n_slabs < 2:
             raise ScenarioError("load transfer needs n_slabs >= 3")
         loads, iy = self._lte_load()
-        w_unloaded, w_loaded = self._joint_deflections(loads, iy, joint_stiffness)
+        with one_blas_thread():
+            w_unloaded, w_loaded = self._joint_deflections(loads, iy, joint_stiffness)
         return w_unloaded / w_loaded
 
     def _lte_load(self):
@@ -383,8 +400,9 @@ class SlabModel:
             self.plate.rectangle_loads(rects, ncols=npos, x_offset=(s - half) * self.joint_spacing)
             for s in range(self.n_slabs)
         ]
-        U, _ = self._solve_row(loads)
-        return self._responses(U)
+        with one_blas_thread():
+            U, _ = self._solve_row(loads)
+            return self._responses(U)
 
     def axle_influence(self, positions, *, cache_dir=None, **axle):
         """Influence functions of a unit axle load (1 N) at road ``positions`` (m).
@@ -434,8 +452,9 @@ class SlabModel:
         def compute():
             pl = self.plate
             f = sp.csc_matrix(pl.thermal_load(self.thermal_expansion * g)[:, None])
-            U, _ = self._solve_row([f] * self.n_slabs)
-            w, sxx, syy, sxy = self._responses(U)
+            with one_blas_thread():
+                U, _ = self._solve_row([f] * self.n_slabs)
+                w, sxx, syy, sxy = self._responses(U)
             free = (
                 self.elastic_modulus
                 * self.thermal_expansion
