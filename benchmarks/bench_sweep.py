@@ -20,6 +20,45 @@ untimed serial run first; this process's in-memory models are dropped before eac
 The parallel time includes starting the cluster. Prints both times, the speed-up and
 what the machine allows at best right now (two CPU-bound processes against one).
 
+Result now (full size, final code of this round, six runs one after the other on a
+quiet machine, load average 0.5-1.5; same results to the bit in every run): 0.82, 0.89,
+1.00, 0.94, 0.92, 0.85 of the ceiling (median 0.905; speed-ups 1.59, 1.77, 1.83, 1.76,
+1.79, 1.65 against ceilings of 1.84-1.98; parallel 15.3-17.0 s, serial 26.3-30.4 s, the
+serial run's own spread moving the ratio most). The round before, on a quiet machine:
+0.69-0.79 (parallel 20.2-23.0 s). What this round changed:
+
+- Kept: the workers forked from one server process that imported the pipeline once
+  (``forkserver``, :mod:`coupling.study.worker_start`) instead of each spawned worker
+  importing numpy, scipy, xarray, casadi, Dask and the slab and truck packages (about
+  1.4 s of CPU each, more on its first point). Per-process CPU of a parallel run (load
+  1-3, other work on the machine): the workers 8.2-9.4 s each against 10.5-12.0 s, the
+  server 1.1-1.6 s, the whole run 32.5-34.1 s against 36.8-38.5 s in runs alternating
+  with spawned workers. Two runs each alternating at load 0.5-1.9: 0.82 and 0.96 of the
+  ceiling forked, 0.84 and 0.79 spawned (``DYNAPAVE_WORKER_START=spawn``).
+- Kept: the slab model's dense products and solves on one BLAS thread
+  (``pavement.rigid.slab.one_blas_thread``). With two, the client's FE build beside the
+  workers spent 1.2-2 s of CPU in OpenBLAS threads waiting for each other (one thread
+  1.17 s of CPU in a run, now 0.1 s), and its numbers depended on the thread count (5e-13
+  relative), which is why the slab results could not be built on the workers. The build
+  alone: 4.2 s wall and CPU against 4.6 s wall, 5.4 s CPU with two threads.
+- Kept: CasADi's per-call CPU timer suspended in truck runs (``vehicles.call_timing``):
+  the points' truck forces and the trucks' first runs cost less CPU, in both runs.
+- Fixed: the intermittent "stored function ... is corrupt; rebuilding it" of parallel
+  runs (a worker loading a stored function wrote its library into the builder's
+  private folder, which the builder emptied; now each stored function keeps its
+  library in its own folder of the cache, :mod:`vehicles.compiled_store`), which cost
+  a recompile when it happened.
+- Where the parallel run's time goes now (Dask task stream, quiet machine): workers
+  ready at 2.0 s; each builds the trucks (one compiles, the other waits and loads) until
+  6.9-7.0 s while the client computes the first set's slab results (ready at 6.6 s);
+  then forces and evaluations alternate on both workers (0.12 s and 0.45-0.6 s), the
+  first evaluation of each worker 1.5-1.7 s (beside the client's second set, ready at
+  8.8 s); all 24 points done at 16.0 s, the study file written at 16.3 s. The cores are
+  busy throughout; the parallel run spends 33-39 s of CPU against the serial 27-28 s,
+  most of the difference work slowed by work beside it on the other core (the client's
+  FE build 6.2-6.4 s of CPU against 4.2 s alone, the compiles 6.0-7.1 s against 4.6 s),
+  the workers' server 1.2-1.6 s and Dask's event loop 1.1 s.
+
 What a parallel point lost against a serial one, and what was done (2 vCPUs shared
 with other agents' CPU work; wall times move with their load, so CPU seconds per point,
 timed inside the worker, are the measure):

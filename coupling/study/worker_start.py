@@ -7,8 +7,8 @@ the pipeline (numpy, scipy, xarray, casadi, Dask, the slab and truck packages): 
 builds the slab model on the same cores. With the ``forkserver`` start method
 (:data:`FORKSERVER_CONFIG`) Python starts one server process that imports
 :data:`PRELOAD` once, and forks each worker from it: measured on the 24-point base-case
-sweep on two workers, 3.5-4 s less CPU in all (the server's imports 1.2-1.6 s, each
-worker 2 s less; ``benchmarks/bench_sweep.py``).
+sweep on two workers, about 4 s less CPU in all (the server's imports 1.1-1.6 s, each
+worker about 2 s less; ``benchmarks/bench_sweep.py``).
 
 A forked worker gets the client's working directory and module path of the moment it
 starts (Python sends them with each new process), but inherits the server's
