@@ -10,7 +10,6 @@ import os
 import shutil
 import subprocess
 import sys
-import threading
 
 import casadi as ca
 import numpy as np
@@ -67,28 +66,6 @@ def test_the_slot_holds_the_c_librarys_clock_and_is_swapped_and_restored():
     with pytest.raises(ValueError, match="inside"), call_timing.untimed():
         raise ValueError("inside")
     assert slot.value == clock
-
-
-@needs_hook
-def test_threads_share_one_suspension():
-    slot = _slot()
-    before = slot.value
-    entered, leave = threading.Event(), threading.Event()
-
-    def hold():
-        with call_timing.untimed():
-            entered.set()
-            leave.wait(10)
-
-    other = threading.Thread(target=hold)
-    other.start()
-    entered.wait(10)
-    with call_timing.untimed():
-        pass
-    assert slot.value != before  # the other thread's block is still open
-    leave.set()
-    other.join()
-    assert slot.value == before
 
 
 @needs_hook

@@ -57,29 +57,6 @@ def test_the_check_is_swapped_inside_and_restored_after_nesting_and_errors(tmp_p
 
 
 @needs_hook
-def test_threads_share_one_suspension(tmp_path, monkeypatch):
-    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path))
-    pointer = interrupts.check_pointer()
-    before = pointer.value
-    entered, leave = threading.Event(), threading.Event()
-
-    def hold():
-        with interrupts.unchecked():
-            entered.set()
-            leave.wait(10)
-
-    other = threading.Thread(target=hold)
-    other.start()
-    entered.wait(10)
-    with interrupts.unchecked():
-        pass
-    assert pointer.value != before  # the other thread's block is still open
-    leave.set()
-    other.join()
-    assert pointer.value == before
-
-
-@needs_hook
 def test_a_compiled_run_gives_the_same_forces_with_the_check_suspended(simulator):
     p = simulator.parameter_vector()
     plain = np.asarray(simulator.function(p))

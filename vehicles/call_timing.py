@@ -34,11 +34,11 @@ import ctypes
 import functools
 import os
 import struct
-import threading
 
 import casadi as ca
 
 from . import compiled, interrupts
+from .pointer_swap import PointerSwap
 
 __all__ = ["CHECKED_CASADI", "ENV", "available", "clock_slots", "untimed"]
 
@@ -54,8 +54,7 @@ _SOURCE = "/* CasADi's CPU timer of every call while a truck runs: always 0 */\n
 #: (x86-64: GLOB_DAT, JUMP_SLOT; AArch64: GLOB_DAT, JUMP_SLOT)
 _SLOT_TYPES = {62: (6, 7), 183: (1025, 1026)}
 _PT_GNU_RELRO = 0x6474E552
-_LOCK = threading.Lock()
-_STATE = {"depth": 0, "saved": None}
+_SWAP = PointerSwap()
 
 
 def _sections(f, head: bytes) -> list[tuple]:
@@ -161,12 +160,7 @@ def _slots() -> list[ctypes.c_void_p] | None:
 @functools.cache
 def _no_clock() -> int | None:
     """Address of the C function answering 0, or None without a compiler."""
-    library = compiled.helper_library("no_clock", _SOURCE)
-    try:
-        function = library.dynapave_no_clock
-    except AttributeError:  # no library (None) or no such function
-        return None
-    return ctypes.cast(function, ctypes.c_void_p).value
+    return compiled.helper_function("no_clock", _SOURCE, "dynapave_no_clock")
 
 
 def _wanted() -> bool:
@@ -186,18 +180,5 @@ def untimed():
     if not available():
         yield
         return
-    slots, answer = _slots(), _no_clock()
-    with _LOCK:
-        if _STATE["depth"] == 0:
-            _STATE["saved"] = [s.value for s in slots]
-            for s in slots:
-                s.value = answer
-        _STATE["depth"] += 1
-    try:
+    with _SWAP.swapped(_slots(), _no_clock()):
         yield
-    finally:
-        with _LOCK:
-            _STATE["depth"] -= 1
-            if _STATE["depth"] == 0:
-                for s, value in zip(slots, _STATE["saved"], strict=True):
-                    s.value = value

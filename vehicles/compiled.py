@@ -255,6 +255,17 @@ def helper_library(name: str, source: str) -> ctypes.CDLL | None:
         return None
 
 
+def helper_function(name: str, source: str, symbol: str) -> int | None:
+    """Address of the function ``symbol`` of the C helper ``source``
+    (:func:`helper_library`), or None where there is no such library or function."""
+    library = helper_library(name, source)
+    try:
+        function = getattr(library, symbol)
+    except AttributeError:  # no library (None) or no such function
+        return None
+    return ctypes.cast(function, ctypes.c_void_p).value
+
+
 def _use_portable_flags() -> None:
     """Fall back to :data:`PORTABLE_FLAGS` for this process, saying so once."""
     global FLAGS

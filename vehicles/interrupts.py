@@ -26,11 +26,11 @@ import ctypes
 import functools
 import glob
 import os
-import threading
 
 import casadi as ca
 
 from . import compiled
+from .pointer_swap import PointerSwap
 
 __all__ = ["SYMBOL", "available", "check_pointer", "libcasadi_path", "unchecked"]
 
@@ -40,8 +40,7 @@ SYMBOL = "_ZN6casadi16InterruptHandler16checkInterruptedE"
 _SOURCE = "/* CasADi's Ctrl+C check while a truck runs: never interrupted */\n" + (
     "_Bool dynapave_not_interrupted(void) { return 0; }\n"
 )
-_LOCK = threading.Lock()
-_STATE = {"depth": 0, "saved": None}
+_SWAP = PointerSwap()
 
 
 def libcasadi_path() -> str | None:
@@ -75,12 +74,7 @@ def check_pointer() -> ctypes.c_void_p | None:
 @functools.cache
 def _not_interrupted() -> int | None:
     """Address of the C function answering "not interrupted", or None without a compiler."""
-    library = compiled.helper_library("not_interrupted", _SOURCE)
-    try:
-        function = library.dynapave_not_interrupted
-    except AttributeError:  # no library (None) or no such function
-        return None
-    return ctypes.cast(function, ctypes.c_void_p).value
+    return compiled.helper_function("not_interrupted", _SOURCE, "dynapave_not_interrupted")
 
 
 def available() -> bool:
@@ -96,15 +90,5 @@ def unchecked():
     if answer is None:
         yield
         return
-    with _LOCK:
-        if _STATE["depth"] == 0:
-            _STATE["saved"] = pointer.value
-            pointer.value = answer
-        _STATE["depth"] += 1
-    try:
+    with _SWAP.swapped([pointer], answer):
         yield
-    finally:
-        with _LOCK:
-            _STATE["depth"] -= 1
-            if _STATE["depth"] == 0:
-                pointer.value = _STATE["saved"]
