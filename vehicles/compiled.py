@@ -48,6 +48,7 @@ __all__ = [
     "cache_info",
     "clear_cache",
     "compiler_works",
+    "helper_function",
     "helper_library",
     "jit_options",
     "resolve_jit",
