@@ -26,6 +26,8 @@ from __future__ import annotations
 import multiprocessing
 import os
 
+from vehicles.compiled import CACHE_ENV, JIT_ENV
+
 __all__ = [
     "FORKSERVER_CONFIG",
     "PRELOAD",
@@ -75,7 +77,7 @@ FORKSERVER_CONFIG = {"distributed.worker.multiprocessing-method": "forkserver"}
 START_ENV = "DYNAPAVE_WORKER_START"
 
 #: The environment variables through which dynapave is set up; "" stands for unset.
-DYNAPAVE_VARIABLES = ("DYNAPAVE_CACHE", "DYNAPAVE_JIT")
+DYNAPAVE_VARIABLES = (CACHE_ENV, JIT_ENV)
 
 
 def forkserver_available() -> bool:

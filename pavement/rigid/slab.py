@@ -81,7 +81,8 @@ def one_blas_thread():
     and products round differently: 5e-13 relative in the influence functions with two
     threads), and a study's client building slab models beside its workers does not
     oversubscribe the cores (two BLAS threads there took 1.2-2 s more CPU waiting for
-    each other); one thread costs 0.3 s more of a 4.6 s base-case build on two cores."""
+    each other). The base-case build on two cores: 4.2 s wall and CPU, against 4.6 s
+    wall and 5.4 s CPU with two threads."""
     return threadpool_limits(1, user_api="blas")
 
 
