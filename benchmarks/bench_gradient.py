@@ -162,7 +162,27 @@ others against this round's sweep):
 - other linear solvers (``csparse`` 2.06 s, ``lapacklu`` 2.08 s), polynomial instead of
   Hermite interpolation of the forward states (equal within the noise);
 - a looser tolerance for the adjoint sweep only (rtol 1e-6: 0.90 s, derivatives moved by
-  3e-4 relative): a change of accuracy, not of speed; not done;
+  3e-4 relative): a change of accuracy, not of speed; not done. CasADi 3.8 has no
+  separate backward tolerance (``abstolB`` / ``reltolB`` are unknown options): IDAS's
+  backward problem runs at the forward's ``reltol`` and ``abstol``, so the seeds' size
+  sets the backward error test (the next item);
+- the seeds scaled to one size before the sweep and the result scaled back (the base
+  case, 10 parameters, three outputs; errors against a gradient at rtol 1e-11 / atol
+  1e-13, which itself agrees with one at rtol 1e-10 to 6e-8). Today's gradient is off
+  by at most 8.3e-6 relative (median 9.6e-7), and that comes from the forward's
+  tolerance: seeds scaled up to 1 per N gave 8.4e-6 at 20 % more CPU. The seeds'
+  largest entries are 5.7e-8 per N (slab damage), 2.5e-7 (aggregate load) and 1.4e-6
+  (cracking). Scaled to 1e-8: 7.7e-6 / 1.1e-6, three outputs 3.24 s against 3.67 s,
+  one output within the noise (its seeds are about that size already); 1e-9: 3.8e-5 /
+  3.9e-6; 1e-10: 9.9e-5 / 2.3e-5. Scaled by the adjoint's largest jump instead: no
+  steady trend. 12 % for three outputs, nothing for one: not kept. On the flexible
+  chain (reduced case) the worst error, 5.8e-4 (subgrade damage in ``drive.beta``),
+  also comes from the forward: 4.4e-4 and 5.9e-4 with the seeds scaled to 1e-6 and
+  1e-8;
+- the fault levels' sweeps on two threads (CasADi's calls release the GIL): adjoint
+  wall time 1.11 s against 1.55 s, but CPU 2.1 s against 1.55 s (the two IDAS runs
+  slow each other on the two vCPUs), and the forward's levels could run side by side
+  the same way, so the ratio would not move; not kept;
 - compile flags for the adjoint (``-O1``): no difference measurable at load 6;
 - backward quadratures only for the parameters in ``wrt``: CasADi integrates a
   quadrature for every entry of the DAE's ``p`` (and of ``u``, so controls are no way

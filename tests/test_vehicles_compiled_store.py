@@ -233,7 +233,9 @@ def test_a_stored_integrator_and_its_adjoint_equal_a_built_one(tmp_path, monkeyp
         xf = np.asarray(f(x0=1.0, p=0.7)["xf"]).ravel()
         P = ca.MX.sym("P")
         F = ca.Function("F", [P], [f(x0=1.0, p=P)["xf"]])
-        g = np.asarray(F.reverse(1)(0.7, xf, np.ones((1, len(grid))))).ravel()
+        with compiled.building():  # the adjoint compiles too: not in the current folder
+            reverse = F.reverse(1)
+        g = np.asarray(reverse(0.7, xf, np.ones((1, len(grid))))).ravel()
         results.append((xf, g))
         monkeypatch.setattr(ca, "integrator", None)  # the second must come from the store
     blobs = list((tmp_path / "compiled").glob("fn-*.casadi"))
@@ -242,3 +244,35 @@ def test_a_stored_integrator_and_its_adjoint_equal_a_built_one(tmp_path, monkeyp
     assert np.array_equal(results[0][1], results[1][1])
     exact = np.exp(-0.7 * (np.array(grid) + 0.1 * (1 - np.cos(grid))))
     np.testing.assert_allclose(results[0][0], exact, rtol=1e-8)
+
+
+@pytest.mark.slow
+@needs_gcc
+def test_trucks_differing_in_tire_footprints_share_one_compiled_model(tmp_path, monkeypatch):
+    """Tire pressures and static loads set the footprints; the road's level pad around
+    the profile does not follow them (vehicles.simulation.ROAD_PAD), so the later trucks
+    build nothing, and each one's forces are the first model's at its parameters."""
+    import vehicles
+    from tests.support.profiles import FaultedProfile
+    from vehicles.simulation import LEAD_IN, ROAD_PAD
+
+    monkeypatch.setenv("DYNAPAVE_CACHE", str(tmp_path / "cache"))
+    lower = {f"{g}.tire.pressure": "80 psi" for g in ("steer", "drive", "trailer")}
+    heavier = {"drive.static_load": "36 kip"}
+    changes = [{}, lower, heavier]
+    trucks = [vehicles.make_vehicle("single_leaf", **o) for o in changes]
+    assert len({tuple(t.footprints) for t in trucks}) == 3
+    sims = []
+    for truck in trucks:
+        sims.append(vehicles.Simulator(truck, FaultedProfile(3), output_spacing=0.25, jit=True))
+        assert sims[-1].road.x[0] <= sims[-1].road.distance[0] - ROAD_PAD + 1e-9
+        assert ROAD_PAD >= LEAD_IN + max(truck.footprints)
+        if len(sims) == 1:
+            built = sorted((tmp_path / "cache" / "compiled").glob("fn-*.casadi"))
+            monkeypatch.setattr(ca, "integrator", None)  # a second build would fail
+    assert sorted((tmp_path / "cache" / "compiled").glob("fn-*.casadi")) == built
+    forces = [np.asarray(s.function(s.default_values)) for s in sims]
+    for change, own in zip(changes[1:], forces[1:], strict=True):
+        assert not np.allclose(own, forces[0])
+        first_model = np.asarray(sims[0].function(sims[0].parameter_vector(change)))
+        assert np.array_equal(own, first_model)

@@ -64,6 +64,13 @@ SPEED = Parameter(
 DEFAULT_RTOL, DEFAULT_ATOL = 1e-4, 1e-7
 # IDAS took about 19 steps per output station (0.1 m apart) at rtol 1e-8 over faulted slabs
 STEPS_PER_STATION = 25
+#: m of level lead-in behind the last axle for parameter overrides that lengthen the truck
+LEAD_IN = 2.0
+#: m of level road added at each end of the profile (vehicles.road.Road's ``pad``): one
+#: length for every footprint up to ``ROAD_PAD - LEAD_IN``, so trucks that differ only in
+#: their tire footprints (pressures, loads) share one compiled model (the pad's knots are
+#: constants of the model); longer footprints get ``LEAD_IN`` plus the footprint
+ROAD_PAD = 3.0
 
 
 class Simulator:
@@ -77,6 +84,10 @@ class Simulator:
     only the first Simulator of a model on a machine compiles (a few seconds; the first
     :meth:`reverse` of each size compiles the adjoint once more); ``None`` or ``"auto"``:
     compiled when a C compiler works here, else interpreted with one line on stderr.
+    Derivatives of :attr:`function` taken with CasADi directly (``function.reverse(n)``,
+    ``jacobian()``) compile too: build them inside ``vehicles.compiled.building()``, or
+    CasADi writes its build files (``jit_tmp.c``, ``tmp_casadi_compiler_shell*``) into
+    the current folder.
     joint_forces:
     ``"explicit"`` (default; joint multipliers solved symbolically, an ODE for
     IDAS) or ``"algebraic"`` (semi-explicit index-1 DAE with the multipliers as
@@ -117,7 +128,7 @@ class Simulator:
         self.vehicle = vehicle
         model = vehicle.model
         self.model = model
-        self.road = Road(profile, pad=2.0 + float(np.max(vehicle.footprints)))
+        self.road = Road(profile, pad=max(ROAD_PAD, LEAD_IN + float(np.max(vehicle.footprints))))
         d = self.road.distance
         length = float(np.max(vehicle.axle_offsets))
         s0, s1 = d[0] + length, d[-1]
@@ -134,7 +145,7 @@ class Simulator:
         self.parameter_names = self.vehicle_parameter_names + ["speed"] + self.road_parameter_names
         self._index = {n: i for i, n in enumerate(self.parameter_names)}
         speed_si = SPEED.convert(speed)
-        self._length, self._pad = length, 2.0
+        self._length, self._pad = length, LEAD_IN
         self.default_values = np.concatenate(
             [model.vector(vehicle.parameters), [speed_si], self.road.defaults]
         )
