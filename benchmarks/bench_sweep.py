@@ -20,12 +20,29 @@ untimed serial run first; this process's in-memory models are dropped before eac
 The parallel time includes starting the cluster. Prints both times, the speed-up and
 what the machine allows at best right now (two CPU-bound processes against one).
 
-Result now (full size, final code of this round, six runs one after the other on a
-quiet machine, load average 0.5-1.5; same results to the bit in every run): 0.82, 0.89,
-1.00, 0.94, 0.92, 0.85 of the ceiling (median 0.905; speed-ups 1.59, 1.77, 1.83, 1.76,
-1.79, 1.65 against ceilings of 1.84-1.98; parallel 15.3-17.0 s, serial 26.3-30.4 s, the
-serial run's own spread moving the ratio most). The round before, on a quiet machine:
-0.69-0.79 (parallel 20.2-23.0 s). What this round changed:
+Result now (full size, six runs on a quiet machine, load average 0.4-1.5; same results
+to the bit in every run): 0.94, 0.84, 0.80, 0.91, 0.87, 0.99 of the ceiling (median
+0.89; parallel 13.6-15.4 s, serial 23.1-25.6 s, ceilings 1.83-1.97). What changed: the
+two tire pressures' trucks share one compiled model (the road's pad around the profile
+no longer follows the footprint, ``vehicles.simulation.ROAD_PAD``), so a cold sweep
+compiles one truck instead of two, in both runs: the workers' truck task (one compiles,
+the other waits and loads) takes 3.6 s instead of 6.9 s, and the serial run 3 s less.
+Timeline of a parallel run now (Dask task stream): cluster ready at 2.2 s, trucks at 5.8
+s, the first set's slab results at 6.2 s (the client's FE build is the critical path
+again), all 24 points done at 15.7 s, both workers busy to the end. A worker's first
+evaluation takes 1.46 s of CPU against 0.54 s for its second (profiled in a worker: the
+first touches of the mapped slab results in the pass's interpolation, 0.39 s against
+0.01 s, and of the fatigue law's arrays, 0.35 s against 0.07 s); the serial run pays
+that once. Checked: forked workers have one BLAS thread (threadpoolctl) and
+``DYNAPAVE_THREADS=1``, as spawned ones. Also measured in these runs: four runs earlier
+in the session gave 0.98, 0.86, 0.87, 0.86 with parallel 16.4-20.1 s, but their workers
+imported a stale installed copy of the package (not the editable one), so they are not
+this code's figures.
+
+The round before (six runs one after the other on a quiet machine, load average
+0.5-1.5): 0.82, 0.89, 1.00, 0.94, 0.92, 0.85 of the ceiling (median 0.905; parallel
+15.3-17.0 s, serial 26.3-30.4 s). The round before that: 0.69-0.79 (parallel 20.2-23.0
+s). What that round changed:
 
 - Kept: the workers forked from one server process that imported the pipeline once
   (``forkserver``, :mod:`coupling.study.worker_start`) instead of each spawned worker
