@@ -48,3 +48,46 @@ def test_spawned_workers_on_request_and_a_bad_value_is_named(monkeypatch):
     monkeypatch.setenv("DYNAPAVE_WORKER_START", "fork")
     with pytest.raises(ScenarioError, match="DYNAPAVE_WORKER_START = 'fork': valid are"):
         forkserver_available()
+
+
+SERVER_PATH_SCRIPT = """
+import json, sys
+sys.path.insert(0, {probe!r})  # on this process's path only: not installed, not the cwd
+from coupling.study import execution, worker_start
+worker_start.PRELOAD = (*worker_start.PRELOAD, "dynapave_preload_probe")
+
+
+def seen():
+    import sys
+    module = sys.modules.get("dynapave_preload_probe")
+    return None if module is None else module.__file__
+
+
+if __name__ == "__main__":
+    with execution._dask_client(None, 1) as client:
+        print(json.dumps(list(client.run(seen).values())))
+"""
+
+
+@pytest.mark.skipif(not forkserver_available(), reason="workers are spawned here")
+def test_the_server_imports_its_modules_from_this_process_path(tmp_path):
+    """A module found only through this process's ``sys.path`` is preloaded: Python
+    hands the server the client's path but does not apply it (3.11, 3.12), so before
+    the server imported from its working directory and the installed packages."""
+    import subprocess
+    import sys
+
+    probe = tmp_path / "probe"
+    probe.mkdir()
+    (probe / "dynapave_preload_probe.py").write_text("VALUE = 1\n")
+    script = tmp_path / "server_path.py"
+    script.write_text(SERVER_PATH_SCRIPT.format(probe=str(probe)))
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    done = subprocess.run(
+        [sys.executable, str(script)], cwd=elsewhere, capture_output=True, text=True,
+        timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    files = json.loads(done.stdout.strip().splitlines()[-1])
+    assert files == [str(probe / "dynapave_preload_probe.py")]

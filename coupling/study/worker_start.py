@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import sys
 
 from vehicles.compiled import CACHE_ENV, JIT_ENV
 
@@ -94,11 +95,31 @@ def forkserver_available() -> bool:
 
 
 def prepare_forkserver() -> None:
-    """Have the ``forkserver`` server import :data:`PRELOAD` when it starts (call
-    before the first local cluster; a server already running keeps its modules)."""
+    """Start the ``forkserver`` server, importing :data:`PRELOAD` from this process's
+    module path (call before the first local cluster; a server already running keeps
+    its modules).
+
+    Python starts the server as ``python -c``, whose module path is the working
+    directory and the installed packages; the client's ``sys.path`` it is handed is
+    not applied (Python 3.11 and 3.12). So a script that put a checkout on ``sys.path``
+    had its workers fork from modules of another copy (an installed one), or of none.
+    The server is therefore started here, with this process's ``sys.path`` as its
+    ``PYTHONPATH`` (the variable as it was is restored after the start)."""
+    from multiprocessing import forkserver
+
     from distributed.utils import get_mp_context
 
     get_mp_context().set_forkserver_preload(list(PRELOAD))
+    saved = os.environ.get("PYTHONPATH")
+    folders = [os.path.abspath(p or os.curdir) for p in sys.path]
+    os.environ["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(folders))
+    try:
+        forkserver.ensure_running()
+    finally:
+        if saved is None:
+            os.environ.pop("PYTHONPATH", None)
+        else:
+            os.environ["PYTHONPATH"] = saved
 
 
 def worker_environment() -> dict[str, str]:
