@@ -34,10 +34,14 @@ evaluation takes 1.46 s of CPU against 0.54 s for its second (profiled in a work
 first touches of the mapped slab results in the pass's interpolation, 0.39 s against
 0.01 s, and of the fatigue law's arrays, 0.35 s against 0.07 s); the serial run pays
 that once. Checked: forked workers have one BLAS thread (threadpoolctl) and
-``DYNAPAVE_THREADS=1``, as spawned ones. Also measured in these runs: four runs earlier
-in the session gave 0.98, 0.86, 0.87, 0.86 with parallel 16.4-20.1 s, but their workers
-imported a stale installed copy of the package (not the editable one), so they are not
-this code's figures.
+``DYNAPAVE_THREADS=1``, as spawned ones. The code before, four runs earlier in the
+same session (two compiles): 0.98, 0.86, 0.87, 0.86 (parallel 16.4-20.1 s, serial
+28.8-34.4 s). Found on the way: Python 3.11-3.12 start the workers' server without the
+client's ``sys.path``, so a script run from another folder had its workers fork from
+an installed copy of the package (here a stale one); the server now gets the client's
+path (:func:`coupling.study.worker_start.prepare_forkserver`). This script's own runs
+from the repository were not affected (the server's path starts with its working
+directory).
 
 The round before (six runs one after the other on a quiet machine, load average
 0.5-1.5): 0.82, 0.89, 1.00, 0.94, 0.92, 0.85 of the ceiling (median 0.905; parallel
