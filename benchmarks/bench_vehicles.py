@@ -67,10 +67,11 @@ four-leaf, the base-case summary of ``run_scenario``):
   (4000: 101 ms, the Jacobian's code grows), ``-O2`` with the same flags (97.7 against
   96.1 ms), ``-fvisibility=hidden`` with CasADi's ``GCC_HASCLASSVISIBILITY``: all within
   the noise; profile-guided optimisation (a rough trial, ``-fprofile-generate`` then
-  ``-fprofile-use`` on this profile: 95.4 against 93.4 ms without, no gain for straight-line code, and the
-  training run would have to be part of the cache); CasADi's ``FunctionBuffer`` (numpy
-  arrays as the function's input and output instead of DM conversions, 0.55 ms of a run):
-  no measurable gain; ``record_time`` false (CasADi times the calls anyway).
+  ``-fprofile-use`` on this profile: 95.4 against 93.4 ms without, no gain for
+  straight-line code, and the training run would have to be part of the cache);
+  CasADi's ``FunctionBuffer`` (numpy arrays as the function's input and output instead
+  of DM conversions, 0.55 ms of a run): no measurable gain; ``record_time`` false
+  (CasADi times the calls anyway).
 - left: the clock() system calls and the QR solves (CasADi's, precompiled) are about a
   third of a four-leaf run; the rest is the residual and Jacobian arithmetic itself, whose
   operations must stay as they are. On a quiet machine the four-leaf was 108.9 ms before
