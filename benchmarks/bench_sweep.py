@@ -33,7 +33,12 @@ again), all 24 points done at 15.7 s, both workers busy to the end. A worker's f
 evaluation takes 1.46 s of CPU against 0.54 s for its second (profiled in a worker: the
 first touches of the mapped slab results in the pass's interpolation, 0.39 s against
 0.01 s, and of the fatigue law's arrays, 0.35 s against 0.07 s); the serial run pays
-that once. Checked: forked workers have one BLAS thread (threadpoolctl) and
+that once. First touches are dear on this VM: memory left free for some seconds goes
+back to the host, and touching 400 MB of new numpy memory took 3.8-4.2 s (10-40 us per
+4 KB page) against 0.05 s right after another process had freed it; mapping 190 MB of a
+slab file not read for a while, 0.32 s. Keeping freed memory in the process (glibc's
+mmap off, no trimming) changed a warm point's CPU by nothing measurable (0.535 s
+against 0.556 s, 12 points 1 s apart): within a process the pages are reused. Checked: forked workers have one BLAS thread (threadpoolctl) and
 ``DYNAPAVE_THREADS=1``, as spawned ones. The code before, four runs earlier in the
 same session (two compiles): 0.98, 0.86, 0.87, 0.86 (parallel 16.4-20.1 s, serial
 28.8-34.4 s). Found on the way: Python 3.11-3.12 start the workers' server without the
