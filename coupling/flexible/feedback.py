@@ -98,18 +98,24 @@ class RoughnessFeedback:
         return np.array([iri(rutted_profile(self.built, pipe.stations, r)) for r in rut_by_station])
 
     # ---------------------------------------------------------------- the years
-    def grow(self, pipe, levels, by_level, static: bool = False) -> dict:
+    def grow(self, pipe, levels, by_level, static: bool = False, peaks=None) -> dict:
         """The service life with the forces of each year interpolated at the mean rut
-        depth of the year before; ``static``: the static loads (no level matters)."""
+        depth of the year before; ``static``: the static loads (no level matters).
+        ``peaks``: a dict of the pass peaks of the dynamic forces found by an earlier call
+        over the same ``by_level`` objects (e.g. the built road's year of the one-level
+        call), read and filled: a year whose forces mix the same levels with the same
+        weights reuses them (the same forces, so the same peaks)."""
         inputs = pipe.inputs
         n_years = inputs.passes.size
         by_level = [f.as_static() for f in by_level] if static else by_level
-        cache: dict = {}
+        cache: dict = {} if static or peaks is None else peaks
         ten_y, ver_y, rut_level = [], [], []
         level = 0.0
         for n in range(n_years):
             w = level_weights(levels, level)[0]
-            key = tuple(float(x) for x in w) if not static else ()
+            # the levels mixed (the objects, zero weights left out as mix_forces does)
+            mixed = zip(w, by_level, strict=True)
+            key = () if static else tuple((float(x), id(f)) for x, f in mixed if x)
             if key not in cache:
                 cache[key] = pipe.peaks(mix_forces(by_level, w))
             ten, ver = cache[key]
@@ -137,7 +143,8 @@ class RoughnessFeedback:
             base = pipe.forces(**self.overrides)
         else:
             base = simulate(pipe.simulator, dict(self.overrides))
-        one = self.grow(pipe, np.zeros(1), [base])
+        peaks: dict = {}  # the dynamic pass peaks by the levels mixed, across the calls
+        one = self.grow(pipe, np.zeros(1), [base], peaks=peaks)
         final = one["rut_by_station"][-1]
         shape = final / final.mean()
         from pavement.road import rutted_profile
@@ -158,7 +165,7 @@ class RoughnessFeedback:
 
         at_levels(levels[1:])
         for _ in range(MAX_ROUNDS):
-            life = self.grow(pipe, levels, by_level)
+            life = self.grow(pipe, levels, by_level, peaks=peaks)
             need = life["rut_level"].max()
             levels_new, added = fault_levels_for(levels, [need])
             if not added.size:

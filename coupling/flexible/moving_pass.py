@@ -111,22 +111,36 @@ class MovingPassOperator:
         s = (np.asarray(stations, float)[None, :] + self.u[:, None]).ravel()
         return forces.at_steer(s).reshape(-1, self.u.size, len(stations))
 
-    def response(self, forces: AxleForces, stations, dt: float, group=None) -> np.ndarray:
+    def steered(self, forces: AxleForces, stations) -> np.ndarray:
+        """The forces every group's response reads, (n_axles, n_u, n_stations): the
+        ``steered`` argument of :meth:`response` and :meth:`pass_maximum`, the same for
+        every operator of the same ``u`` (each period's of a pipeline)."""
+        return self._forces(forces, stations)
+
+    def response(
+        self, forces: AxleForces, stations, dt: float, group=None, steered=None
+    ) -> np.ndarray:
         """Response histories (n_u, n_stations, n_points) at the road ``stations`` of the
-        axles ``group`` (an axle range; default all), the steer axle at ``station + u``."""
+        axles ``group`` (an axle range; default all), the steer axle at ``station + u``;
+        ``steered``: :meth:`steered` of these forces and stations, if made already."""
         lo, hi = group or (0, self.constant.shape[0])
-        f = self._forces(forces, stations)[lo:hi]
+        f = (self._forces(forces, stations) if steered is None else steered)[lo:hi]
         return moving_response(
             f, self.constant[lo:hi], self.terms[lo:hi], self.relaxation_times, dt
         )
 
-    def pass_maximum(self, forces: AxleForces, stations, dt: float, *, return_index=False):
+    def pass_maximum(
+        self, forces: AxleForces, stations, dt: float, *, return_index=False, steered=None
+    ):
         """Each point's peak of ``sign * response`` per group and station:
         (n_groups, n_stations, n_points); with ``return_index`` also the steps of the
-        peaks (indices into ``u``), which :meth:`pass_maximum_vjp` needs."""
+        peaks (indices into ``u``), which :meth:`pass_maximum_vjp` needs. ``steered``:
+        :meth:`steered` of these forces and stations (default: made here, once for all
+        the groups)."""
+        steered = self.steered(forces, stations) if steered is None else steered
         peaks, index = [], []
         for group in self._ranges():
-            r = self.sign * self.response(forces, stations, dt, group)
+            r = self.sign * self.response(forces, stations, dt, group, steered)
             i = np.argmax(r, axis=0)
             index.append(i)
             peaks.append(np.take_along_axis(r, i[None], axis=0)[0])

@@ -328,9 +328,22 @@ class FlexiblePipeline:
         dt = self.time_step() if dt is None else dt
         n_lat = self.setup.pavement.lateral.size
         ten, ver, it, iv = [], [], [], []
+        made: list = []  # (u, steered forces): interpolated once per grid of steer positions
+
+        def steered(op):
+            for u, f in made:
+                if u is op.u or np.array_equal(u, op.u):
+                    return f
+            made.append((op.u, op.steered(forces, self.stations)))
+            return made[-1][1]
+
         for top, bottom in zip(self.tensile, self.vertical, strict=True):
-            a, ia = top.pass_maximum(forces, self.stations, dt, return_index=True)
-            b, ib = bottom.pass_maximum(forces, self.stations, dt, return_index=True)
+            a, ia = top.pass_maximum(
+                forces, self.stations, dt, return_index=True, steered=steered(top)
+            )
+            b, ib = bottom.pass_maximum(
+                forces, self.stations, dt, return_index=True, steered=steered(bottom)
+            )
             ten.append(a)
             ver.append(b.reshape(*b.shape[:2], n_lat, -1))
             it.append(ia)

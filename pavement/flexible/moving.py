@@ -155,6 +155,18 @@ def _memory(g: np.ndarray, a: np.ndarray) -> np.ndarray:
     return out
 
 
+def _memory_in_place(g: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """:func:`_memory` written over ``g`` (returned): the same operations in the same
+    order, so the same numbers to the bit, without a second array of ``g``'s size (the
+    forward pass's; ``g`` is its own einsum's)."""
+    decay = np.asarray(a, float).reshape(-1, *[1] * (g.ndim - 2))
+    carry = np.empty_like(g[:, 0])
+    for n in range(1, g.shape[1]):
+        np.multiply(decay, g[:, n - 1], out=carry)
+        g[:, n] += carry  # g + a M: the sum of _memory's a M + g, commuted
+    return g
+
+
 def _memory_transpose(bar: np.ndarray, a: np.ndarray) -> np.ndarray:
     """Transpose of :func:`_memory`: ``L_in = bar_in + a_i L_i,n+1`` (backwards in steps)."""
     return _memory(bar[:, ::-1], a)[:, ::-1]
@@ -195,9 +207,11 @@ def moving_response(forces, constant, terms, relaxation_times, dt: float) -> np.
         return g0
     a = decay_factors(relaxation_times, dt)
     g = np.einsum("jn...,jinp->in...p", f, terms)
-    memory = _memory(g, a)
+    memory = _memory_in_place(g, a)
+    term = np.empty_like(g0)  # b_i M_i, one term at a time, added in term order
     for bi, mi in zip(1.0 - a, memory, strict=True):
-        g0 += bi * mi
+        np.multiply(bi, mi, out=term)
+        g0 += term
     return g0
 
 

@@ -111,6 +111,26 @@ def _check(profile):
     return dx, k
 
 
+#: the golden car's modal form per sample spacing (m), made once per process
+_MODAL: dict = {}
+
+
+def _modal_car(dx: float):
+    """``(lam, Vinv, g, c_out)`` of the golden car at step ``dx`` (m): the eigenvalues and
+    inverse eigenvectors of ``ST``, the input ``Vinv PR`` and the output ``Z3 - Z1`` in
+    modal coordinates; computed once per spacing (every year of a rut loop asks again)."""
+    key = float(dx)
+    if key not in _MODAL:
+        ST, PR = golden_car_transition(dx)
+        lam, V = np.linalg.eig(ST)
+        Vinv = np.linalg.inv(V)
+        c_out = np.array([-1.0, 0.0, 1.0, 0.0]) @ V
+        if len(_MODAL) >= 32:  # a few spacings per process; bounded all the same
+            _MODAL.clear()
+        _MODAL[key] = (lam, Vinv, Vinv @ PR, c_out)
+    return _MODAL[key]
+
+
 def rectified_slope(profile: Profile):
     """Golden-car rectified slope along the profile.
 
@@ -124,12 +144,8 @@ def rectified_slope(profile: Profile):
     s11 = (y[i11] - y[0]) / (i11 * dx)
     z0 = np.array([s11, 0.0, s11, 0.0])
 
-    ST, PR = golden_car_transition(dx)
-    lam, V = np.linalg.eig(ST)
-    Vinv = np.linalg.inv(V)
-    g = Vinv @ PR
+    lam, Vinv, g, c_out = _modal_car(dx)
     q0 = Vinv @ z0
-    c_out = np.array([-1.0, 0.0, 1.0, 0.0]) @ V  # output Z3 - Z1 in modal coordinates
     # imported here: scipy.signal costs about 0.4 s of CPU to import, which every run
     # (a truck simulation needs pavement.road, not the IRI) would pay otherwise
     import scipy.signal

@@ -224,3 +224,28 @@ def test_an_iso_class_and_a_measured_profile_give_the_road(tmp_path):
     np.testing.assert_allclose(profile.elevation, built.elevation, atol=1e-12)
     sv = initial_slope_variance(measured, profile)
     assert sv == profile_slope_variance(profile.elevation, profile.sample_spacing)
+
+
+def test_peaks_shared_across_calls_give_the_same_years_to_the_bit(grown):
+    chain, forces, _ = grown
+    pipe, loop = chain.pipeline, chain.feedback
+    alone = loop.grow(pipe, forces.levels, forces.by_level)
+    shared: dict = {}
+    loop.grow(pipe, np.zeros(1), forces.by_level[:1], peaks=shared)
+    assert len(shared) == 1  # the built road's forces, every year alike
+    again = loop.grow(pipe, forces.levels, forces.by_level, peaks=shared)
+    # year 1 mixes the built road's forces alone: the one-level call's peaks, reused
+    assert len(shared) == len({float(x) for x in alone["rut_level"]})
+    for k in ("rut_depth", "fatigue_damage", "subgrade_damage", "iri", "slope_variance"):
+        assert np.array_equal(again[k], alone[k]), k
+
+
+def test_the_periods_share_one_interpolation_of_the_forces(grown):
+    chain, forces, _ = grown
+    pipe = chain.pipeline
+    f, dt = forces.by_level[0], pipe.time_step()
+    ten, ver = pipe.peaks(f)
+    for k, (top, bottom) in enumerate(zip(pipe.tensile, pipe.vertical, strict=True)):
+        assert np.array_equal(ten[k], top.pass_maximum(f, pipe.stations, dt))
+        b = bottom.pass_maximum(f, pipe.stations, dt)
+        assert np.array_equal(ver[k], b.reshape(ver[k].shape))

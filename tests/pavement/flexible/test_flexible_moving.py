@@ -183,3 +183,23 @@ def test_load_histories_on_batch_axes_are_independent():
     single = [moving_response_vjp(f[..., k], c, t, TAU, dt, rbar[:, k], cs, ts) for k in range(3)]
     assert bar.dt == pytest.approx(sum(s.dt for s in single), rel=1e-12)
     np.testing.assert_allclose(bar.position, sum(s.position for s in single), rtol=1e-12)
+
+
+def test_the_in_place_recursion_gives_the_plain_one_to_the_bit():
+    from pavement.flexible.moving import _memory, decay_factors
+
+    rng = np.random.default_rng(7)
+    step = random_step(rng, n_pts=4)
+    n = 90
+    xs = [np.linspace(-1.9, 1.9, n) - off for off in (0.0, 0.4, 1.2)]
+    c, t, _, _ = tables(step, xs)
+    f = rng.uniform(-1e4, 4e4, (3, n, 5))  # three loads, five histories on a batch axis
+    f[:, ::7] = 0.0  # exact zeros (a wheel off the ground)
+    got = moving_response(f, c, t, step.relaxation_times, 0.004)
+    # the recursion as written before: a second array for the memory, a product per term
+    a = decay_factors(step.relaxation_times, 0.004)
+    want = np.einsum("jn...,jnp->n...p", f, c)
+    memory = _memory(np.einsum("jn...,jinp->in...p", f, t), a)
+    for bi, mi in zip(1.0 - a, memory, strict=True):
+        want += bi * mi
+    assert np.array_equal(got.view(np.int64), want.view(np.int64))

@@ -198,3 +198,19 @@ def test_sinusoid_at_0_1_m_spacing_sees_a_0_3_m_base(wavelength):
     seg = iri_segments(p, boundaries=[200.0, 200.0 + n * wavelength]).iri_m_per_km[0]
     assert seg == pytest.approx(_oracle(a, wavelength, base=0.3), rel=1e-2)
     assert abs(seg / _oracle(a, wavelength, base=0.2) - 1) > 2.5e-2
+
+
+def test_the_modal_car_is_made_once_per_spacing_with_the_same_numbers():
+    import importlib
+
+    iri_module = importlib.import_module("pavement.road.iri")  # the package exports iri()
+
+    rng = np.random.default_rng(3)
+    p = Profile(np.arange(0.0, 60.0, 0.05), 1e-3 * rng.standard_normal(1200))
+    iri_module._MODAL.clear()
+    first = iri_module.rectified_slope(p)[1]
+    assert list(iri_module._MODAL) == [0.05]
+    kept = iri_module.rectified_slope(p)[1]  # from the kept modal form
+    iri_module._MODAL.clear()
+    fresh = iri_module.rectified_slope(p)[1]  # made again
+    assert np.array_equal(first, kept) and np.array_equal(first, fresh)
