@@ -37,6 +37,17 @@ seconds per notebook are the kernels', with the C compiler they ran):
   kernels' CPU 371 s (04 206 s, the others 165 s): contention inflates CPU time too.
 - every number the notebooks print is the same in all these runs (their text outputs
   compared line by line with the run before the changes).
+- the code with the 20-year loop of notebook 06 and every flexible run's rut fed back,
+  before and after the flexible pass was made cheaper to the bit (the viscoelastic
+  memory recursion in place, the forces interpolated once per pass, the rut loop's
+  built-road year reused), machine shared with other work: before 469 s wall at load
+  average 0.3 before, 3.3 after, CPU of everything 574 s, kernels' 520 s (04 245 s, 06
+  188 s); after, two runs, 533 s at 5.4 / 6.8 and 663 s at 4.2 / 7.5, CPU of everything
+  526 s and 511 s, kernels' 470 s and 462 s (04 249 / 245 s, 06 136 / 141 s, the five
+  others 85 / 76 s); the printed numbers unchanged (compared as above). The two jobs'
+  CPU, about 500 s, puts even a quiet machine near 250 s: notebook 04 is half of it
+  (three adjoint compiles about 75 s, eleven gradients at ``rtol = 1e-8`` about 150 s,
+  the four-leaf's 15-19 s each).
 
 On a quiet machine the two jobs' CPU (160-190 s each) bounds the wall time: notebook 4
 alone is most of the 3 minutes. What is left and not in the report's hands: notebook 4's
