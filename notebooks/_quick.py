@@ -42,10 +42,13 @@ def sized(scenario, overrides=None, *, damage=True):
     """``scenario`` with ``overrides`` and, in quick mode, the reduced analysis size.
 
     ``damage=False`` for truck-only runs (:func:`coupling.run.aggregate_load`). The
-    preset's overrides (``DYNAPAVE_PRESET``) come first."""
+    preset's overrides (``DYNAPAVE_PRESET``) come first, those of the scenario's pavement
+    type (a flexible one takes none of the rigid-only keys)."""
     from coupling.scenario.presets import preset_overrides
 
-    over = {**preset_overrides(PRESET), **dict(overrides or {})}
+    given = dict(overrides or {})
+    kind = given.get("pavement.type", scenario.pavement.type)  # the preset keys that apply
+    over = {**preset_overrides(PRESET, kind), **given}
     if QUICK:
         base = QUICK_ANALYSIS if damage else QUICK_LOAD
         over = {**base, **over}

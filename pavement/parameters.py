@@ -22,7 +22,7 @@ from __future__ import annotations
 from dynapave.parameters import Parameter, ParameterTable
 from dynapave.units import FT, INCH, PSI, to_si
 
-__all__ = ["PARAMETERS", "convert", "positive"]
+__all__ = ["PARAMETERS", "STRENGTH_GAIN", "convert", "positive"]
 
 PAPER = "paper (base case)"
 MEPDG = "MEPDG (AASHTO 2008)"
@@ -87,8 +87,9 @@ PARAMETERS = ParameterTable(
         ),
         _row(
             "modulus_of_rupture", "650 psi", "Pa", "psi",
-            "concrete flexural strength (modulus of rupture), 28-day, constant over the life "
-            "as in the paper; 650 psi = 4.48 MPa is a common design value",
+            "concrete flexural strength (modulus of rupture), 28-day: it grows with age by "
+            "pavement.strength_gain, constant over the life as in the paper when that is "
+            "false; 650 psi = 4.48 MPa is a common design value",
             f"{TYPICAL} (design value)", lo=0.0, lo_open=True, hi=2000 * PSI,
             plausible=("400 psi", "1000 psi",
                 "paving concrete 550-900 psi at 28 days (MEPDG, "
@@ -169,6 +170,21 @@ PARAMETERS = ParameterTable(
     ],
     owner="pavement parameter",
 )  # fmt: skip
+
+
+#: the switch ``pavement.strength_gain``: a yes or no, so a row of its own beside the
+#: table of values (:func:`coupling.scenario.fields.switch`)
+STRENGTH_GAIN = Parameter(
+    name="strength_gain",
+    default=True,
+    unit="",
+    meaning="concrete strength gain with age: each year's modulus of rupture at its middle "
+    "age, MR(t) / MR28 = 1 + 0.12 log10(t / 0.0767) - 0.01566 [log10(t / 0.0767)]^2 (t in "
+    "years, capped at 20 years: at most 1.1985 MR28); false: the 28-day "
+    "pavement.modulus_of_rupture every year (the paper)",
+    source=f"{MEPDG}, NCHRP 1-37A Part 2 Ch. 2 (PCC strength gain); the paper keeps the "
+    "28-day strength constant",
+)
 
 
 def convert(name: str, value, key: str | None = None) -> float:

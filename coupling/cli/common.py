@@ -118,7 +118,8 @@ def load_scenario(
         truck = vehicle.get("type") if isinstance(vehicle, dict) else None
         truck = truck if isinstance(truck, str) else Scenario().vehicle.type
     else:
-        base = Scenario.preset(preset or "practice")
+        flexible = pairs.get("pavement.type") == "flexible"  # the preset's keys that apply
+        base = Scenario.preset(preset or "practice", "flexible" if flexible else "rigid")
         truck = base.vehicle.type
     for key, value in pairs.items():  # --set is text: dimensional values need a unit
         require_unit(key, value, pairs.get("vehicle.type", truck), f"--set {key}")

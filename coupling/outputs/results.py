@@ -95,7 +95,8 @@ def summary(ds: xr.Dataset) -> dict:
         out["slabs_cracked_dynamic_percent"], out["slabs_cracked_static_percent"] = dyn, sta
     out["final_fault_height_in"] = float(final["fault_height"]) * M_TO_IN
     out["years"] = int(ds["year"][-1])
-    for key in ("lateral_wander", "hourly_traffic"):  # the traffic's spread over the lane, day
+    # the traffic's spread over the lane and the day, the concrete's strength over the years
+    for key in ("lateral_wander", "hourly_traffic", "strength_gain"):
         if key in ds.attrs:
             out[key] = str(ds.attrs[key])
     return out
@@ -200,6 +201,8 @@ def summary_lines(s: dict) -> list[Line]:
     if "hourly_traffic" in s:
         source = HOURLY_TRAFFIC.get(s["hourly_traffic"], s["hourly_traffic"])
         lines.append(Line("share of traffic at each temperature gradient", source, "text"))
+    if "strength_gain" in s:
+        lines.append(Line("concrete strength with age", s["strength_gain"], "text"))
     return lines
 
 

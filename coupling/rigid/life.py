@@ -8,7 +8,10 @@ derivatives with respect to its inputs).
 Every rigid life stage (:mod:`coupling.rigid.mode_pair`,
 :mod:`coupling.rigid.mode_pair_adjoint`, :mod:`coupling.rigid.principal_life`) takes one
 frozen :class:`LifeInputs` and runs the years through :func:`accumulate_years`; their
-products run back over the fault states through :func:`sweep_fault_states`.
+products run back over the fault states through :func:`sweep_fault_states`. The concrete's
+strength is each year's (:meth:`LifeInputs.strength`, MEPDG's gain with age or the 28-day
+value every year): a fault height's pass maxima serve every year at that fault, the
+damage per pass is taken at each year's modulus of rupture.
 """
 
 from __future__ import annotations
@@ -67,8 +70,10 @@ class LifeInputs:
         or the curling tensor (n_bins, 3, n_nodes) under the principal criterion.
     shares : numpy.ndarray
         Traffic share of each gradient bin (sum 1).
-    modulus_of_rupture : float
-        Concrete modulus of rupture (Pa).
+    modulus_of_rupture : float or numpy.ndarray
+        Concrete modulus of rupture (Pa) of each year (n_years,), or one for every year:
+        :meth:`strength` gives it per year (the pipeline's: at each year's middle age,
+        :meth:`coupling.rigid.slab_inputs.SlabInputs.strength_by_year`).
     law : str
         The fatigue law's name (:func:`pavement.damage.damage_per_repetition`).
     """
@@ -82,24 +87,36 @@ class LifeInputs:
     passes: np.ndarray
     thermal: np.ndarray
     shares: np.ndarray
-    modulus_of_rupture: float
+    modulus_of_rupture: float | np.ndarray
     law: str
 
+    def strength(self) -> np.ndarray:
+        """The modulus of rupture (Pa) of each year, (n_years,)."""
+        n = np.shape(self.faults)
+        return np.broadcast_to(np.asarray(self.modulus_of_rupture, float), n)
 
-def accumulate_years(inputs: LifeInputs, pass_at: Callable[[np.ndarray, AxleForces], Any]):
+
+def accumulate_years(
+    inputs: LifeInputs,
+    pass_at: Callable[[np.ndarray, AxleForces], Any],
+    rate_at: Callable[[Any, float], Any],
+):
     """The year loop of the rigid service life: every forward life stage runs this one.
 
     Year by year the fault height (``inputs.faults``) sets the mix of the fault levels'
     forces (:func:`coupling.shared.fault_levels.level_weights`,
     :func:`~coupling.shared.fault_levels.mix_forces`). A fault height met for the first
-    time gets its pass, ``pass_at(weights, forces)``: its result (kept) has ``rate``,
-    each cracking mode's damage per vehicle pass ([n_groups,] n_nodes) in the order of
-    :data:`coupling.rigid.measures.MODES`; the years at a fault height met before reuse
-    it. Miner's sum then runs over the years (:func:`pavement.damage.miner_sum`).
+    time gets its pass, ``pass_at(weights, forces)`` (its result kept: the pass maxima);
+    the years at a fault height met before reuse it. The damage per vehicle pass is the
+    year's: ``rate_at(state, strength)`` of the fault's pass at the year's modulus of
+    rupture (:meth:`LifeInputs.strength`), once per distinct (fault height, strength);
+    its result has ``rate``, each cracking mode's damage per vehicle pass ([n_groups,]
+    n_nodes) in the order of :data:`coupling.rigid.measures.MODES`. Miner's sum then runs
+    over the years (:func:`pavement.damage.miner_sum`).
 
     The backward sweep (:func:`sweep_fault_states`) is a loop of its own: it runs over
-    the distinct fault heights, not the years (a year on its own only where the level
-    weights move with the fault).
+    the distinct fault heights and strengths, not the years (a year on its own only where
+    the level weights move with the fault).
 
     Parameters
     ----------
@@ -108,6 +125,9 @@ def accumulate_years(inputs: LifeInputs, pass_at: Callable[[np.ndarray, AxleForc
     pass_at : callable
         ``pass_at(weights, forces)``: one fault height's pass, from the level weights
         (n_levels,) and the mixed forces.
+    rate_at : callable
+        ``rate_at(state, strength)``: the damage per pass of ``pass_at``'s result at the
+        modulus of rupture ``strength`` (Pa).
 
     Returns
     -------
@@ -115,23 +135,53 @@ def accumulate_years(inputs: LifeInputs, pass_at: Callable[[np.ndarray, AxleForc
         Cumulative Miner damage per mode (mode, year, [group,] node).
     at_fault : dict
         ``{fault height (m): pass_at's result}``, in the order first met.
+    at_strength : dict
+        ``{(fault height (m), strength (Pa)): rate_at's result}``, in the order first met.
     """
     faults = np.asarray(inputs.faults, float)
+    strength = inputs.strength()
     at_fault: dict[float, Any] = {}
+    at_strength: dict[tuple[float, float], Any] = {}
     rates = None
     for y, f in enumerate(faults):
-        f = float(f)
+        f, s = float(f), float(strength[y])
         if f not in at_fault:
             progress.note(f"year {y + 1} of {faults.size}")
             weights = level_weights(inputs.fault_levels, f)[0]
             at_fault[f] = pass_at(weights, mix_forces(inputs.forces_by_level, weights))
-        rate = at_fault[f].rate
+        if (f, s) not in at_strength:
+            at_strength[f, s] = rate_at(at_fault[f], s)
+        rate = at_strength[f, s].rate
         if rates is None:
             rates = np.empty((len(rate), faults.size, *np.shape(rate[0])))
         for m, r in enumerate(rate):
             rates[m, y] = r
     cumulative = np.stack([damage.miner_sum(inputs.passes, r) for r in rates])
-    return cumulative, at_fault
+    return cumulative, at_fault, at_strength
+
+
+@dataclass(frozen=True)
+class Rates:
+    """``rate_at``'s result (:func:`accumulate_years`): each mode's damage per vehicle
+    pass ([n_groups,] n_nodes) at one fault height and strength; ``gain``, where kept, the
+    derivative of the damage per pass in each pass maximum (per Pa)."""
+
+    rate: tuple
+    gain: tuple | None = None
+
+
+def constant_load_damage(passes, strength, rate_at) -> np.ndarray:
+    """Cumulative Miner damage (year, [group,] node) of a load whose pass maxima are the
+    same every year (the moving constant load): ``rate_at(s)``, its damage per pass at
+    the modulus of rupture ``s`` (Pa), once per distinct strength of ``strength`` (Pa,
+    (n_years,)), each year at its own."""
+    strength = np.asarray(strength, float)
+    values = list(dict.fromkeys(strength.tolist()))
+    by_value = {s: rate_at(s) for s in values}
+    if len(values) == 1:
+        rate = by_value[values[0]]
+        return damage.miner_sum(passes, np.broadcast_to(rate, (strength.size, *rate.shape)))
+    return damage.miner_sum(passes, np.stack([by_value[s] for s in strength.tolist()]))
 
 
 def fault_by_year(
@@ -323,46 +373,51 @@ def damage_per_pass_vjp(
     return (traffic_bar, thermal_bar) if with_thermal else traffic_bar
 
 
-def sweep_fault_states(at_fault, faults, levels, rate_bar_of, backward, faults_bar) -> None:
+def sweep_fault_states(at_fault, faults, strength, levels, rate_bar_of, backward, faults_bar):
     """The backward sweep over a life record's fault states (one per distinct fault
     height, :func:`accumulate_years`), shared by every life stage's VJP.
 
-    ``rate_bar_of(years)``: the derivative with respect to the damage per pass of the
-    given years (indices), summed; ``backward(state, rate_bar, fault)``: the state's
-    products (accumulated by the caller) and the derivative with respect to its fault
-    height, written into ``faults_bar[..., year]``. Once per year where the level weights
-    move with the fault, once for all its years where they do not (clamped: those years'
-    ``faults_bar`` stay as they were).
+    ``strength``: each year's modulus of rupture (Pa, (n_years,),
+    :meth:`LifeInputs.strength`); ``rate_bar_of(years)``: the derivative with respect to
+    the damage per pass of the given years (indices), summed; ``backward(state, s,
+    rate_bar, fault)``: the products of the state's pass at the strength ``s``
+    (accumulated by the caller) and the derivative with respect to its fault height,
+    written into ``faults_bar[..., year]``. Once per year where the level weights move
+    with the fault, once for all its years of one strength where they do not (clamped:
+    those years' ``faults_bar`` stay as they were).
     """
+    strength = np.asarray(strength, float)
     for f, state in at_fault.items():
         years = np.flatnonzero(faults == f)
         if np.any(level_weights(levels, f)[1]):
             for y in years:  # each year's fault has its own derivative
-                faults_bar[..., y] = backward(state, rate_bar_of([y]), f)
-        else:  # the weights do not move with the fault: one sweep for these years
-            backward(state, rate_bar_of(years), f)
+                faults_bar[..., y] = backward(state, float(strength[y]), rate_bar_of([y]), f)
+        else:  # the weights do not move with the fault: one sweep per strength
+            for s in dict.fromkeys(strength[years].tolist()):
+                backward(state, s, rate_bar_of(years[strength[years] == s]), f)
 
 
-def fault_states_vjp(at_fault, faults, levels, by_level, rate_bar_of, pass_vjp):
+def fault_states_vjp(at_fault, faults, strength, levels, by_level, rate_bar_of, pass_vjp):
     """The backward sweep (:func:`sweep_fault_states`) of one output, with the mixed
     forces differentiated through the fault-level weights
     (:mod:`coupling.shared.fault_levels`); used by the principal-stress chain.
 
-    ``rate_bar_of(years)``: as :func:`sweep_fault_states`; ``pass_vjp(state, rate_bar)``:
-    the cotangent of the state's mixed forces (``.force``, ``.offsets``). Returns a
+    ``strength`` and ``rate_bar_of(years)``: as :func:`sweep_fault_states`;
+    ``pass_vjp(state, s, rate_bar)``: the cotangent of the state's mixed forces
+    (``.force``, ``.offsets``) at the strength ``s`` (Pa). Returns a
     :class:`coupling.rigid.cotangents.LifeCotangent` without ``thermal``.
     """
     level_bars = [np.zeros_like(f.force) for f in by_level]
     offsets_bar = np.zeros(by_level[0].force.shape[0])
     faults_bar = np.zeros(faults.size)
 
-    def backward(state, rate_bar, fault: float) -> float:
-        bar = pass_vjp(state, rate_bar)
+    def backward(state, s: float, rate_bar, fault: float) -> float:
+        bar = pass_vjp(state, s, rate_bar)
         mixed = mix_forces_vjp(by_level, state.weights, bar.force)
         for total, b in zip(level_bars, mixed.forces, strict=True):
             total += b
         offsets_bar[:] += bar.offsets
         return level_weights_vjp(levels, fault, mixed.weights)
 
-    sweep_fault_states(at_fault, faults, levels, rate_bar_of, backward, faults_bar)
+    sweep_fault_states(at_fault, faults, strength, levels, rate_bar_of, backward, faults_bar)
     return LifeCotangent(level_bars, offsets_bar, faults_bar)

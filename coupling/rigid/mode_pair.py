@@ -18,12 +18,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from coupling.outputs import progress
-from coupling.rigid.life import LifeInputs, accumulate_years, damage_per_pass
+from coupling.rigid.life import (
+    LifeInputs,
+    Rates,
+    accumulate_years,
+    constant_load_damage,
+    damage_per_pass,
+)
 from coupling.rigid.measures import MODES
 from coupling.rigid.one_pass import PassOperator
 from coupling.rigid.peak_candidates import PeakCandidates, force_bounds
 from coupling.shared.axle_forces import AxleForces
-from pavement import damage
 
 
 def pass_extremes(operator: PassOperator, forces: AxleForces, joints, slabs, candidates=None):
@@ -54,11 +59,11 @@ def pass_extremes(operator: PassOperator, forces: AxleForces, joints, slabs, can
 @dataclass(frozen=True)
 class PairPass:
     """One fault height's pass of :func:`service_life_pair`: per mode (bottom-up, top-down)
-    each node's pass maximum per slab ([n_groups,] n_slabs, n_nodes, Pa) and the damage
-    per vehicle pass ([n_groups,] n_nodes)."""
+    each node's pass maximum per slab ([n_groups,] n_slabs, n_nodes, Pa); its damage per
+    vehicle pass is each year's, at the year's strength
+    (:func:`coupling.rigid.life.accumulate_years`)."""
 
     peaks: tuple
-    rate: tuple
 
 
 def service_life_pair(inputs: LifeInputs) -> dict:
@@ -87,14 +92,17 @@ def service_life_pair(inputs: LifeInputs) -> dict:
     bounds = force_bounds([*x.forces_by_level, static_forces], operator, joints, slabs)
     candidates = PeakCandidates.build(operator, *bounds)
 
-    def rate(peak, thermal):
-        return damage_per_pass(peak, thermal, x.shares, x.modulus_of_rupture, x.law)
+    def rate(peak, thermal, strength: float):
+        return damage_per_pass(peak, thermal, x.shares, strength, x.law)
 
     def pass_at(weights, forces) -> PairPass:
-        peaks = pass_extremes(operator, forces, joints, slabs, candidates)
-        return PairPass(peaks, tuple(rate(p, t) for p, t in zip(peaks, thermals, strict=True)))
+        return PairPass(pass_extremes(operator, forces, joints, slabs, candidates))
 
-    cumulative, at_fault = accumulate_years(x, pass_at)  # (mode, year, [group,] node)
+    def rate_at(state: PairPass, strength: float) -> Rates:
+        pairs = zip(state.peaks, thermals, strict=True)
+        return Rates(tuple(rate(p, t, strength) for p, t in pairs))
+
+    cumulative, at_fault, _ = accumulate_years(x, pass_at, rate_at)  # (mode, year, [g,] node)
 
     def mean_stress(peak):  # mean over slabs; with groups, the largest group's
         mean = peak.mean(axis=-2)
@@ -106,9 +114,8 @@ def service_life_pair(inputs: LifeInputs) -> dict:
     out = {}
     for m, mode in enumerate(MODES):
         dynamic = cumulative[m].sum(axis=1) if grouped else cumulative[m]
-        static_rate = rate(static_peaks[m], thermals[m])
-        static_by_group = damage.miner_sum(
-            x.passes, np.broadcast_to(static_rate, (x.passes.size, *static_rate.shape))
+        static_by_group = constant_load_damage(
+            x.passes, x.strength(), lambda s, m=m: rate(static_peaks[m], thermals[m], s)
         )
         static = static_by_group.sum(axis=1) if grouped else static_by_group
         out[mode] = (

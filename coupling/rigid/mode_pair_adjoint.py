@@ -13,7 +13,8 @@ bottom response's minimum, at the first minimising position.
 
 Backward (:func:`damage_by_year_pair_vjp`): the tests' ``life_reference.damage_by_year_vjp`` of
 both modes for a stack of output seeds. The fatigue law's slope is evaluated once per
-pass, with the damage (not once per output and mode); the seeds of all outputs go
+pass and strength (a year's modulus of rupture, :meth:`coupling.rigid.life.LifeInputs.strength`),
+with the damage (not once per output and mode); the seeds of all outputs go
 through the pass maximum together (the influence, its slope and the forces at the
 maximising positions gathered once per fault state), and their scatter onto the force
 histories is one ``bincount``. The chain is linear after the fatigue law, so the
@@ -30,6 +31,7 @@ from coupling.outputs import progress
 from coupling.rigid.cotangents import LifeCotangent
 from coupling.rigid.life import (
     LifeInputs,
+    Rates,
     accumulate_years,
     combined_stress_ratio,
     pass_average,
@@ -46,25 +48,27 @@ from pavement import damage
 @dataclass
 class PairState:
     """One fault height's pass for both modes: the level weights, the mixed forces, per
-    mode the maximising steer positions (indices into the operator's ``u``, (n_groups,
-    n_slabs, n_nodes)), the damage per pass, and ``gain`` (n_groups, n_slabs, n_nodes):
+    mode the pass maxima and the maximising steer positions (indices into the operator's
+    ``u``), each (n_groups, n_slabs, n_nodes). Its damage per pass at a strength is a
+    :class:`coupling.rigid.life.Rates` whose ``gain`` (n_groups, n_slabs, n_nodes) is
     d(damage per pass of node n) / d(peak load stress) (per Pa), the fatigue law's slope
     weighted by the bins' traffic shares and averaged over the slabs."""
 
     weights: np.ndarray
     forces: AxleForces
+    peaks: tuple
     index: tuple
-    rate: tuple
-    gain: tuple
 
 
 @dataclass
 class PairRecord:
     """What :func:`damage_by_year_pair` keeps for :func:`damage_by_year_pair_vjp`: its
-    inputs and one :class:`PairState` per distinct fault height."""
+    inputs, one :class:`PairState` per distinct fault height and its
+    :class:`coupling.rigid.life.Rates` per distinct (fault height, strength)."""
 
     inputs: LifeInputs
     at_fault: dict
+    at_strength: dict
 
 
 def _full_extremes(operator: PassOperator, f: np.ndarray, axles: slice):
@@ -160,18 +164,19 @@ def damage_by_year_pair(inputs: LifeInputs, levels_used=None):
 
     def pass_at(weights, forces) -> PairState:
         high, low, i_high, i_low = extremes_with_index(candidates, operator, forces, joints, slabs)
+        return PairState(weights, forces, (high, low), (i_high, i_low))
+
+    def rate_at(state: PairState, strength: float) -> Rates:
         parts = [
-            _rate_and_gain(
-                p if grouped else p[0], t, x.shares, x.modulus_of_rupture, x.law, len(slabs)
-            )
-            for p, t in zip((high, low), thermals, strict=True)
+            _rate_and_gain(p if grouped else p[0], t, x.shares, strength, x.law, len(slabs))
+            for p, t in zip(state.peaks, thermals, strict=True)
         ]
         gain = tuple(g if grouped else g[None] for _, g in parts)
-        return PairState(weights, forces, (i_high, i_low), tuple(r for r, _ in parts), gain)
+        return Rates(tuple(r for r, _ in parts), gain)
 
-    cumulative, at_fault = accumulate_years(x, pass_at)  # (mode, year, [g,] n)
+    cumulative, at_fault, at_strength = accumulate_years(x, pass_at, rate_at)  # (m, y, [g,] n)
     total = cumulative.sum(axis=2) if grouped else cumulative
-    return total, PairRecord(x, at_fault)
+    return total, PairRecord(x, at_fault, at_strength)
 
 
 def _interval(grid: np.ndarray, s: np.ndarray):
@@ -182,11 +187,12 @@ def _interval(grid: np.ndarray, s: np.ndarray):
     return i, w
 
 
-def _pass_vjp(record: PairRecord, state: PairState, rate_bar: np.ndarray):
+def _pass_vjp(record: PairRecord, state: PairState, gains: tuple, rate_bar: np.ndarray):
     """Cotangents of one state's mixed forces (n_out, n_axles, n_distance) and of the
     axle offsets (n_out, n_axles), and the derivative in each mode's thermal stress
     summed over the bins (n_out, mode, node), from ``rate_bar`` (n_out, mode, node):
-    the derivative with respect to the damage per pass (the same for every group).
+    the derivative with respect to the damage per pass (the same for every group) at
+    the strength whose ``gains`` (per mode, :class:`coupling.rigid.life.Rates`) are given.
 
     As :meth:`coupling.rigid.one_pass.PassOperator.pass_maximum_vjp` of each mode's operator
     (the top fibre's is the negated one): the interpolation intervals, the forces and
@@ -211,7 +217,7 @@ def _pass_vjp(record: PairRecord, state: PairState, rate_bar: np.ndarray):
     for m, sign in enumerate((1.0, -1.0)):
         if not np.any(rate_bar[:, m]):
             continue
-        gain = state.gain[m]
+        gain = gains[m]
         thermal_bar[:, m] = rate_bar[:, m] * gain.sum(axis=(0, 1))
         for g, (lo, hi) in enumerate(groups):
             index = state.index[m][g]  # (n_slabs, n_nodes)
@@ -267,8 +273,9 @@ def damage_by_year_pair_vjp(record: PairRecord, damage_bar: np.ndarray):
     thermal_bar = np.zeros((n_out, len(MODES), damage_bar.shape[-1]))
     level_forces = np.stack([f.force for f in by_level])
 
-    def backward(state, rate_bar, fault: float):
-        force_bar, off, therm = _pass_vjp(record, state, rate_bar)
+    def backward(state, strength: float, rate_bar, fault: float):
+        gains = record.at_strength[fault, strength].gain
+        force_bar, off, therm = _pass_vjp(record, state, gains, rate_bar)
         for total, w in zip(level_bars, state.weights, strict=True):
             if w:
                 total += w * force_bar
@@ -280,5 +287,6 @@ def damage_by_year_pair_vjp(record: PairRecord, damage_bar: np.ndarray):
     def rate_bar_of(years):
         return rates_bar[years].sum(axis=0)
 
-    sweep_fault_states(record.at_fault, faults, levels, rate_bar_of, backward, faults_bar)
+    strength = x.strength()
+    sweep_fault_states(record.at_fault, faults, strength, levels, rate_bar_of, backward, faults_bar)
     return LifeCotangent(level_bars, offsets_bar, faults_bar, thermal_bar)

@@ -262,7 +262,7 @@ class Pipeline:
             passes=self.passes,
             thermal=-self.thermal if top else self.thermal,
             shares=case.slab.climate().shares,
-            modulus_of_rupture=case.pavement.modulus_of_rupture,
+            modulus_of_rupture=case.slab.strength_by_year(self.passes.size),
             law=case.analysis.fatigue_law,
         )
 
@@ -339,7 +339,11 @@ class Pipeline:
             load_stress=np.stack(load_stress, axis=1),
             nodes=self.nodes,
             areas=self.areas,
-            attrs={**case.attrs(), **limits.describe_case(case, self.levels, self.faults)},
+            attrs={
+                **case.attrs(),
+                **limits.describe_case(case, self.levels, self.faults),
+                **case.slab.strength_attrs(years),
+            },
         )
         ds = with_wander_damage(ds, self.wander, by_point, self.areas, pv.wheel_path_offset)
         self.timings["pass and life"] = time.perf_counter() - t

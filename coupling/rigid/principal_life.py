@@ -3,7 +3,7 @@
 As :mod:`coupling.rigid.life` for a single stress component, except that the pass
 (:class:`coupling.rigid.tensor_pass.TensorPassOperator`) already gives each node's maximum
 principal stress of load plus curling for every gradient bin: the stress ratio of a
-repetition is that peak over MR, nothing is added afterwards. One pass gives the bottom
+repetition is that peak over the year's MR, nothing is added afterwards. One pass gives the bottom
 fibre's (bottom-up) and the top fibre's (top-down) peaks; results carry a mode axis
 (:data:`coupling.rigid.tensor_pass.MODES`). Stresses in Pa; each stage has its
 vector-Jacobian product beside it.
@@ -18,7 +18,9 @@ import numpy as np
 from coupling.outputs import progress
 from coupling.rigid.life import (
     LifeInputs,
+    Rates,
     accumulate_years,
+    constant_load_damage,
     fault_states_vjp,
     pass_average,
     pass_average_vjp,
@@ -49,13 +51,13 @@ def damage_per_pass_vjp(peak, shares, modulus_of_rupture: float, law: str, rate_
 @dataclass
 class PrincipalAtFault:
     """One fault height's pass: level weights, mixed forces, the peaks (with maximising
-    positions when kept) and each mode's damage per pass ([n_groups,] n_nodes), in the
-    order of :data:`coupling.rigid.tensor_pass.MODES`."""
+    positions when kept), per mode in the order of :data:`coupling.rigid.tensor_pass.MODES`;
+    the damage per pass is each year's, at its strength
+    (:func:`coupling.rigid.life.accumulate_years`)."""
 
     weights: np.ndarray
     forces: AxleForces
     peaks: PrincipalPeaks
-    rate: tuple
 
 
 @dataclass
@@ -83,12 +85,13 @@ def damage_by_year(inputs: LifeInputs, keep: bool = True):
 
     def pass_at(weights, forces) -> PrincipalAtFault:
         peaks = operator.pass_maximum(forces, x.joints, x.slabs, x.thermal, return_index=keep)
-        rate = tuple(
-            damage_per_pass(peaks.peak[m], x.shares, x.modulus_of_rupture, x.law) for m in MODES
-        )
-        return PrincipalAtFault(weights, forces, peaks, rate)
+        return PrincipalAtFault(weights, forces, peaks)
 
-    cumulative, at_fault = accumulate_years(x, pass_at)  # (mode, year, [g,] n)
+    def rate_at(state: PrincipalAtFault, strength: float) -> Rates:
+        peak = state.peaks.peak
+        return Rates(tuple(damage_per_pass(peak[m], x.shares, strength, x.law) for m in MODES))
+
+    cumulative, at_fault, _ = accumulate_years(x, pass_at, rate_at)  # (mode, year, [g,] n)
     grouped = operator.groups is not None
     by_group = cumulative if grouped else None
     total = cumulative.sum(axis=2) if grouped else cumulative
@@ -115,11 +118,9 @@ def damage_by_year_vjp(record: PrincipalRecord, damage_bar: np.ndarray, *, with_
         rates_bar = np.repeat(rates_bar[:, :, None, :], len(operator.groups), axis=2)
     thermal_bar = np.zeros_like(np.asarray(x.thermal, float))
 
-    def pass_vjp(state: PrincipalAtFault, rate_bar: np.ndarray):
+    def pass_vjp(state: PrincipalAtFault, strength: float, rate_bar: np.ndarray):
         peak_bar = {
-            m: damage_per_pass_vjp(
-                state.peaks.peak[m], x.shares, x.modulus_of_rupture, x.law, rate_bar[i]
-            )
+            m: damage_per_pass_vjp(state.peaks.peak[m], x.shares, strength, x.law, rate_bar[i])
             for i, m in enumerate(MODES)
         }
         bar, t_bar = operator.pass_maximum_vjp(
@@ -131,6 +132,7 @@ def damage_by_year_vjp(record: PrincipalRecord, damage_bar: np.ndarray, *, with_
     bar = fault_states_vjp(
         record.at_fault,
         faults,
+        x.strength(),
         x.fault_levels,
         x.forces_by_level,
         lambda ys: rates_bar[:, ys].sum(axis=1),
@@ -168,10 +170,11 @@ def service_life(inputs: LifeInputs):
 
     out = {}
     for i, m in enumerate(MODES):
-        rate = damage_per_pass(static.peak[m], x.shares, x.modulus_of_rupture, x.law)
-        static_by_group = damage.miner_sum(
-            x.passes, np.broadcast_to(rate, (x.passes.size, *rate.shape))
-        )
+
+        def static_rate(strength: float, m=m):
+            return damage_per_pass(static.peak[m], x.shares, strength, x.law)
+
+        static_by_group = constant_load_damage(x.passes, x.strength(), static_rate)
         static_total = static_by_group.sum(axis=1) if grouped else static_by_group
         stress = np.stack([mean_stress(p.peak[m]) for p in load_only])
         groups = np.stack([record.by_group[i], static_by_group]) if grouped else None

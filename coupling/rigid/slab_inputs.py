@@ -129,6 +129,35 @@ class SlabInputs:
         a = self.scenario.analysis
         return CrackingLaws(a.fatigue_scatter, a.cracking_c4, a.cracking_c5)
 
+    def strength_by_year(self, years: int) -> np.ndarray:
+        """The concrete's modulus of rupture (Pa) of each year, (years,): at the year's
+        middle age (``y + 0.5`` years, ``y = 0 .. years - 1``) by MEPDG's strength gain
+        with ``pavement.strength_gain``
+        (:func:`pavement.damage.strength_gain.modulus_of_rupture_at`), else the 28-day
+        ``pavement.modulus_of_rupture`` every year (the paper)."""
+        from pavement.damage.strength_gain import modulus_of_rupture_at
+
+        pv = self.scenario.pavement
+        ages = np.arange(years) + 0.5
+        return modulus_of_rupture_at(pv.modulus_of_rupture, ages, strength_gain=pv.strength_gain)
+
+    def strength_attrs(self, years: int) -> dict:
+        """What the results record of the concrete's strength: ``strength_gain`` (text:
+        MEPDG's gain with age, with the first and last year's modulus of rupture in Pa, or
+        the constant 28-day value)."""
+        pv = self.scenario.pavement
+        mr = self.strength_by_year(years)
+        if not pv.strength_gain:
+            return {
+                "strength_gain": f"none (pavement.strength_gain = false): the 28-day modulus "
+                f"of rupture {pv.modulus_of_rupture:.6g} Pa every year, as the paper"
+            }
+        return {
+            "strength_gain": "MEPDG (NCHRP 1-37A Part 2 Ch. 2), pavement.strength_gain = "
+            f"true: the modulus of rupture at each year's middle age, {mr[0]:.6g} Pa in "
+            f"year 1 to {mr[-1]:.6g} Pa in year {years} (28-day {pv.modulus_of_rupture:.6g} Pa)"
+        }
+
     def fault_history(self, passes: np.ndarray) -> np.ndarray:
         """Joint fault height (m) at the end of each year (eq. 2 or 3,
         :func:`coupling.rigid.life.fault_by_year`).

@@ -84,6 +84,12 @@ def boolean(default, doc):
     return _spec("bool", default, doc)
 
 
+def switch(row: Parameter):
+    """A yes-or-no key whose row (meaning, default, source) is a package's
+    (``pavement.parameters.STRENGTH_GAIN``); its documentation names the source."""
+    return _spec("bool", row.default, f"{row.meaning} (source: {row.source})", parameter=row)
+
+
 def choice(default, choices, doc):
     return _spec("choice", default, doc, choices=tuple(choices))
 

@@ -88,8 +88,8 @@ SHIFTS = ("arrhenius", "wlf", "none")
 #: ``[pavement]`` keys of the concrete slab model only.
 RIGID_ONLY_KEYS = (
     "joint_spacing", "thickness", "elastic_modulus", "poisson_ratio", "modulus_of_rupture",
-    "foundation_k", "thermal_expansion", "doweled", "joint_lte", "fault_height", "curl",
-    "warp_radius", "subgrade", "subbase",
+    "strength_gain", "foundation_k", "thermal_expansion", "doweled", "joint_lte",
+    "fault_height", "curl", "warp_radius", "subgrade", "subbase",
 )  # fmt: skip
 #: ``[pavement]`` keys of the layered model only.
 FLEXIBLE_ONLY_KEYS = ("layers", "flexible")

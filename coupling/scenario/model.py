@@ -388,12 +388,17 @@ class Scenario:
         return Scenario.from_dict(data)
 
     @classmethod
-    def preset(cls, name: str) -> Scenario:
+    def preset(cls, name: str, pavement_type: str = "rigid") -> Scenario:
         """The base case under preset ``name``: ``"practice"`` (the defaults) or ``"paper"``
-        (the paper's choices where it states them, :mod:`coupling.scenario.presets`)."""
+        (the paper's choices where it states them, :mod:`coupling.scenario.presets`); with
+        ``pavement_type = "flexible"`` the flexible base case under the preset's keys that
+        apply to it."""
         from coupling.scenario.presets import preset_overrides
 
-        return cls().with_overrides(preset_overrides(name))
+        over = preset_overrides(name, pavement_type)
+        if pavement_type == "flexible":
+            over["pavement.type"] = pavement_type
+        return cls().with_overrides(over)
 
     def key(self) -> str:
         """A stable hash of the scenario's SI values (for caches and file names).
@@ -401,13 +406,20 @@ class Scenario:
         The keys of :data:`KEY_OMITTED_AT_DEFAULT` (added after scenario keys were first
         used: the pavement type, lateral wander, hourly traffic, ...) are left out while
         they hold their defaults, so a scenario that does not use them keeps the key it
-        had before they existed (and a sweep store made then still resumes).
+        had before they existed (and a sweep store made then still resumes). A key of
+        :data:`KEY_OMITTED_AT_VALUE` (whose default changes the results of before it
+        existed) is left out while it holds the value that gives those results, and in a
+        flexible scenario (a rigid-only key there does nothing).
         """
         data = self.to_dict(units=False)
         defaults = _default_values()
         for dotted in KEY_OMITTED_AT_DEFAULT:
             section, name = dotted.split(".")
             if name in data[section] and data[section][name] == defaults[section][name]:
+                del data[section][name]
+        for dotted, before in KEY_OMITTED_AT_VALUE.items():
+            section, name = dotted.split(".")
+            if data[section][name] == before or self.pavement.type == "flexible":
                 del data[section][name]
         data["analysis"].pop("units", None)  # display only: the results are the same
         blob = json.dumps(data, sort_keys=True, default=str)
@@ -423,6 +435,10 @@ KEY_OMITTED_AT_DEFAULT = (
     "traffic.hourly_shares", "pavement.unit_weight", "analysis.rut_levels",
     "analysis.roughness_feedback",
 )  # fmt: skip
+#: rigid-only scenario keys added after scenario keys were first used whose default changes
+#: the results, with the value that gives the results of before: left out of
+#: :meth:`Scenario.key` at that value (the default is hashed: its results differ)
+KEY_OMITTED_AT_VALUE = {"pavement.strength_gain": False}
 
 
 @functools.cache

@@ -13,10 +13,19 @@ its choice; where it does not, the preset keeps the practice default and says so
 - ``climate.gradients`` and ``climate.shares``: three levels, night -1, neutral 0 and
   day +1.5 degF/in, with 35/30/35 % of the traffic (the paper states no distribution:
   these are the illustrative levels dynapave used before it had climate bins);
+- ``pavement.strength_gain = false``: the paper keeps the concrete's 28-day strength
+  (modulus of rupture) constant over the life; the default follows MEPDG (NCHRP 1-37A
+  Part 2 Ch. 2), whose strength grows with age (9 % above the 28-day value in the first
+  year, at half a year, and 19 % in the fifteenth);
 - not changed, because the paper does not state them: the fatigue law (MEPDG), the
   cracking measures, the eq. 2 reading (cumulative passes in both: the one that gives the
   paper's own 0.5 in base case), the load repetitions (axle groups in both: the paper
   superposes within axle groups).
+
+``pavement.strength_gain`` is a key of rigid pavements only: a flexible scenario under
+the paper preset leaves it at its default (:func:`preset_overrides` of
+``pavement_type="flexible"``), as the rule for the other type's keys asks
+(:func:`coupling.scenario.flexible.check_pavement_type`).
 
 Lateral wander is off in both (``traffic.wander_std = "0 in"``): the paper runs every
 pass on one wheel path, and a default wander would change every default result and cost
@@ -35,15 +44,24 @@ PRESETS: dict[str, dict] = {
         "climate.built_in_curl": "0 degF",
         "climate.gradients": ["-1 degF/in", "0 degF/in", "1.5 degF/in"],
         "climate.shares": [0.35, 0.30, 0.35],
+        "pavement.strength_gain": False,
     },
 }
 
 
-def preset_overrides(name: str) -> dict:
-    """The scenario overrides of preset ``name`` (``"practice"``: none, the defaults)."""
+def preset_overrides(name: str, pavement_type: str = "rigid") -> dict:
+    """The scenario overrides of preset ``name`` (``"practice"``: none, the defaults) for a
+    pavement of ``pavement_type``: for ``"flexible"`` without the rigid pavements' keys
+    (:data:`coupling.scenario.flexible.RIGID_ONLY_KEYS`)."""
+    from coupling.scenario.flexible import RIGID_ONLY_KEYS
+
     try:
-        return dict(PRESETS[name])
+        out = dict(PRESETS[name])
     except KeyError:
         raise ScenarioError(
             f"preset = {name!r}: unknown; valid: {', '.join(map(repr, PRESETS))}"
         ) from None
+    if pavement_type == "flexible":
+        rigid = {f"pavement.{k}" for k in RIGID_ONLY_KEYS}
+        out = {k: v for k, v in out.items() if k not in rigid}
+    return out

@@ -22,12 +22,14 @@ from coupling.scenario.fields import (
     quantity,
     quantity_list,
     records,
+    switch,
     text,
 )
 from coupling.scenario.fleet import convert_fleet, display_fleet
 from coupling.scenario.flexible import PAVEMENT_TYPES, flexible_field, layers_field
 from dynapave.units import INCH, MPH
 from pavement.parameters import PARAMETERS as PAVEMENT
+from pavement.parameters import STRENGTH_GAIN
 from vehicles.kinds import KINDS
 
 VEHICLE_TYPES = tuple(KINDS)
@@ -111,6 +113,7 @@ class PavementSection(Section):
     elastic_modulus: float = parameter(PAVEMENT["elastic_modulus"])
     poisson_ratio: float = parameter(PAVEMENT["poisson_ratio"])
     modulus_of_rupture: float = parameter(PAVEMENT["modulus_of_rupture"])
+    strength_gain: bool = switch(STRENGTH_GAIN)
     foundation_k: float = parameter(PAVEMENT["foundation_k"])
     thermal_expansion: float = parameter(PAVEMENT["thermal_expansion"])
     unit_weight: float = parameter(PAVEMENT["unit_weight"])

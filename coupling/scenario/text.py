@@ -80,7 +80,7 @@ def example_scenario_toml(preset: str = "practice", pavement: str = "rigid") -> 
     >>> Scenario.from_toml(example_scenario_toml(pavement="flexible")).pavement.type
     'flexible'
     """
-    scenario = Scenario.preset(preset)
-    if pavement != "rigid":
+    scenario = Scenario.preset(preset, "flexible" if pavement == "flexible" else "rigid")
+    if pavement not in ("rigid", "flexible"):  # refused, naming the valid types
         scenario = scenario.with_overrides({"pavement.type": pavement})
     return scenario.to_toml(annotated=True)

@@ -76,7 +76,11 @@ def fleet_dataset(fp, forces: list, lives: list) -> xr.Dataset:
         load_stress=load_stress,
         nodes=first.nodes,
         areas=areas,
-        attrs={**case.attrs(), **limits.describe_case(case, fp.levels, fp.faults)},
+        attrs={
+            **case.attrs(),
+            **limits.describe_case(case, fp.levels, fp.faults),
+            **case.slab.strength_attrs(case.traffic.years),
+        },
     )
     by_entry = cracking_measures(entry_damage, areas, first.fractions, case.slab.cracking_laws)
     labels = vehicle_labels(fp.entries)

@@ -26,7 +26,6 @@ from coupling.rigid.life import (  # noqa: F401 (re-exported for the tests)
     damage_per_pass_vjp,
     fault_by_year,
     fault_by_year_vjp,
-    fault_states_vjp,
     mepdg_per_repetition,
     pass_average,
     pass_average_vjp,
@@ -35,7 +34,12 @@ from coupling.rigid.life import (  # noqa: F401 (re-exported for the tests)
 )
 from coupling.rigid.one_pass import PassOperator
 from coupling.shared.axle_forces import AxleForces
-from coupling.shared.fault_levels import level_weights, mix_forces
+from coupling.shared.fault_levels import (
+    level_weights,
+    level_weights_vjp,
+    mix_forces,
+    mix_forces_vjp,
+)
 from pavement import damage
 
 
@@ -43,14 +47,12 @@ from pavement import damage
 class PassesAtFault:
     """One fault height's pass, as :func:`damage_by_year` computed it: the weights of the
     fault levels, the mixed forces, each node's maximum load stress per slab (Pa) with
-    the maximising positions (indices into the pass operator's ``u``, or None), damage
-    per pass."""
+    the maximising positions (indices into the pass operator's ``u``, or None)."""
 
     weights: np.ndarray
     forces: AxleForces
     peak: np.ndarray
     index: np.ndarray | None
-    rate: np.ndarray
 
 
 @dataclass
@@ -69,8 +71,9 @@ def damage_by_year(inputs: LifeInputs, keep: bool = True):
 
     For each year the forces are interpolated at that year's fault height
     (:mod:`coupling.shared.fault_levels`), each node's maximum load stress is taken for every slab
-    passed (:meth:`PassOperator.pass_maximum`), the damage per pass follows
-    (:func:`damage_per_pass`) and Miner's sum runs over the years
+    passed (:meth:`PassOperator.pass_maximum`), the damage per pass follows at the year's
+    modulus of rupture (:func:`damage_per_pass`, ``inputs.strength()``) and Miner's sum
+    runs over the years
     (:func:`pavement.damage.miner_sum`): its own plain year loop, not
     :func:`coupling.rigid.life.accumulate_years`, so that it checks that one. Returns
     ``(damage, record)``; the record is what :func:`damage_by_year_vjp` needs (without
@@ -80,7 +83,7 @@ def damage_by_year(inputs: LifeInputs, keep: bool = True):
     joints, slabs, fault_levels = inputs.joints, inputs.slabs, inputs.fault_levels
     forces_by_level, faults, passes = inputs.forces_by_level, inputs.faults, inputs.passes
     thermal, shares, law = inputs.thermal, inputs.shares, inputs.law
-    modulus_of_rupture = inputs.modulus_of_rupture
+    strength = inputs.strength()
     at_fault: dict[float, PassesAtFault] = {}
     groups = () if operator.groups is None else (len(operator.groups),)
     rates = np.empty((faults.size, *groups, operator.influence.shape[2]))
@@ -94,9 +97,8 @@ def damage_by_year(inputs: LifeInputs, keep: bool = True):
                 peak, index = operator.pass_maximum(forces, joints, slabs, return_index=True)
             else:
                 peak, index = operator.pass_maximum(forces, joints, slabs), None
-            rate = damage_per_pass(peak, thermal, shares, modulus_of_rupture, law)
-            at_fault[f] = PassesAtFault(weights, forces, peak, index, rate)
-        rates[y] = at_fault[f].rate
+            at_fault[f] = PassesAtFault(weights, forces, peak, index)
+        rates[y] = damage_per_pass(at_fault[f].peak, thermal, shares, float(strength[y]), law)
     cumulative = damage.miner_sum(passes, rates)  # (year, [group,] node)
     by_group = cumulative if groups else None
     total = cumulative.sum(axis=1) if groups else cumulative
@@ -118,28 +120,31 @@ def damage_by_year_vjp(record: LifeRecord, damage_bar: np.ndarray, *, with_therm
     x = record.inputs
     operator, joints, slabs = x.operator, x.joints, x.slabs
     levels, by_level = x.fault_levels, x.forces_by_level
-    faults = np.asarray(x.faults, float)
+    faults, strength = np.asarray(x.faults, float), x.strength()
     rates_bar = damage.miner_sum_vjp(x.passes, damage_bar)
     if operator.groups is not None:  # the total is the sum over the groups
         rates_bar = np.repeat(rates_bar[:, None, :], len(operator.groups), axis=1)
     thermal_bar = np.zeros_like(np.asarray(x.thermal, float))
-
-    def pass_vjp(state: PassesAtFault, rate_bar: np.ndarray):
+    level_bars = [np.zeros_like(f.force) for f in by_level]
+    offsets_bar, faults_bar = np.zeros(by_level[0].force.shape[0]), np.zeros(faults.size)
+    for y, f in enumerate(faults):  # year by year, each at its own strength
+        state = record.at_fault[float(f)]
         peak_bar, level_thermal_bar = damage_per_pass_vjp(
             state.peak,
             x.thermal,
             x.shares,
-            x.modulus_of_rupture,
+            float(strength[y]),
             x.law,
-            rate_bar,
+            rates_bar[y],
             with_thermal=True,
         )
-        thermal_bar[:] += level_thermal_bar
-        return operator.pass_maximum_vjp(state.forces, joints, slabs, state.index, peak_bar)
-
-    level_bars, offsets_bar, faults_bar = fault_states_vjp(
-        record.at_fault, faults, levels, by_level, lambda ys: rates_bar[ys].sum(axis=0), pass_vjp
-    )
+        thermal_bar += level_thermal_bar
+        bar = operator.pass_maximum_vjp(state.forces, joints, slabs, state.index, peak_bar)
+        mixed = mix_forces_vjp(by_level, state.weights, bar.force)
+        for total, b in zip(level_bars, mixed.forces, strict=True):
+            total += b
+        offsets_bar += bar.offsets
+        faults_bar[y] = level_weights_vjp(levels, float(f), mixed.weights)
     if with_thermal:
         return level_bars, offsets_bar, faults_bar, thermal_bar
     return level_bars, offsets_bar, faults_bar
@@ -158,7 +163,7 @@ def service_life(inputs: LifeInputs, by_group: bool = False):
     dynamic, record = damage_by_year(inputs, keep=False)
     operator, joints, slabs, faults = inputs.operator, inputs.joints, inputs.slabs, inputs.faults
     thermal, shares, law, passes = inputs.thermal, inputs.shares, inputs.law, inputs.passes
-    modulus_of_rupture, forces_by_level = inputs.modulus_of_rupture, inputs.forces_by_level
+    strength, forces_by_level = inputs.strength(), inputs.forces_by_level
     grouped = operator.groups is not None
 
     def mean_stress(peak):  # mean over slabs; with groups, the largest group's
@@ -168,9 +173,8 @@ def service_life(inputs: LifeInputs, by_group: bool = False):
     first_peak = mean_stress(record.at_fault[float(faults[0])].peak)
     progress.note("moving constant load")
     static_peak = operator.pass_maximum(forces_by_level[0].as_static(), joints, slabs)
-    static_rate = damage_per_pass(static_peak, thermal, shares, modulus_of_rupture, law)
-    rate_shape = (passes.size, *static_rate.shape)
-    static_by_group = damage.miner_sum(passes, np.broadcast_to(static_rate, rate_shape))
+    static_rates = [damage_per_pass(static_peak, thermal, shares, s, law) for s in strength]
+    static_by_group = damage.miner_sum(passes, np.stack(static_rates))
     static = static_by_group.sum(axis=1) if grouped else static_by_group
     out = np.stack([dynamic, static]), np.stack([first_peak, mean_stress(static_peak)])
     if not by_group:

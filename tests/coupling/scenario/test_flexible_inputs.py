@@ -290,7 +290,7 @@ def test_the_default_flexible_scenario_is_plausible():
     text = example_scenario_toml(pavement="flexible")
     assert implausible_values(Scenario.from_toml(text)) == []
     assert flexible_implausible(flexible().pavement) == []
-    assert implausible_values(Scenario.preset("paper").with_overrides(FLEX)) == []
+    assert implausible_values(Scenario.preset("paper", "flexible")) == []
     assert plausibility_attrs(flexible()) == {}
 
 

@@ -304,11 +304,20 @@ def test_the_paper_preset_follows_the_paper_where_it_states_its_choice():
 
 def test_keys_added_later_leave_a_scenario_key_unchanged_while_at_their_defaults():
     # the keys these scenarios had before the pavement type, lateral wander, hourly
-    # traffic, profile channels and allow_implausible existed (commit cb4539e)
-    assert Scenario().key() == "9a85c33ad7d83938"
-    assert Scenario.preset("paper").key() == "93b209b3a931bafd"
+    # traffic, profile channels and allow_implausible existed (commit cb4539e); the
+    # concrete's strength gain with age (pavement.strength_gain, default true) changes
+    # the results, so a scenario keeps its key where it keeps the constant strength
+    constant = {"pavement.strength_gain": False}
+    assert Scenario().with_overrides(constant).key() == "9a85c33ad7d83938"
+    assert Scenario.preset("paper").key() == "93b209b3a931bafd"  # the paper's: constant
     changed = {"pavement.fault_height": "0.25 in", "vehicle.type": "four_leaf"}
-    assert Scenario().with_overrides(changed).key() == "aceeb02a3f9125af"
+    assert Scenario().with_overrides({**changed, **constant}).key() == "aceeb02a3f9125af"
+    # the default's results differ from those of before: so does its key
+    assert Scenario().key() == "78aaa081fac9151a"
+    # a flexible scenario does not use it (at its default there): left out of its key
+    flexible = Scenario().with_overrides({"pavement.type": "flexible"})
+    assert flexible.pavement.strength_gain is True
+    assert flexible.key() == "f9cd71e9f4008132"  # as before the key existed
     # a key in use is hashed: a non-default value changes the key
     for key, value in (
         ("traffic.wander_std", "10 in"),
