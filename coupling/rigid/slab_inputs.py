@@ -143,19 +143,19 @@ class SlabInputs:
 
     def strength_attrs(self, years: int) -> dict:
         """What the results record of the concrete's strength: ``strength_gain`` (text:
-        MEPDG's gain with age, with the first and last year's modulus of rupture in Pa, or
-        the constant 28-day value)."""
+        MEPDG's gain with age, with the first and the last year's modulus of rupture
+        relative to the 28-day value, or the constant 28-day value)."""
         pv = self.scenario.pavement
-        mr = self.strength_by_year(years)
         if not pv.strength_gain:
             return {
-                "strength_gain": f"none (pavement.strength_gain = false): the 28-day modulus "
-                f"of rupture {pv.modulus_of_rupture:.6g} Pa every year, as the paper"
+                "strength_gain": "none (pavement.strength_gain = false): the 28-day modulus "
+                "of rupture every year, as the paper"
             }
+        ratio = self.strength_by_year(years) / pv.modulus_of_rupture
         return {
-            "strength_gain": "MEPDG (NCHRP 1-37A Part 2 Ch. 2), pavement.strength_gain = "
-            f"true: the modulus of rupture at each year's middle age, {mr[0]:.6g} Pa in "
-            f"year 1 to {mr[-1]:.6g} Pa in year {years} (28-day {pv.modulus_of_rupture:.6g} Pa)"
+            "strength_gain": "MEPDG (NCHRP 1-37A Part 2 Ch. 2; pavement.strength_gain = true): "
+            f"each year's modulus of rupture at its middle age, {ratio[0]:.3f} to "
+            f"{ratio[-1]:.3f} times the 28-day value (year 1 to {years})"
         }
 
     def fault_history(self, passes: np.ndarray) -> np.ndarray:

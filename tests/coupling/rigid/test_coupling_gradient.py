@@ -25,7 +25,8 @@ pytestmark = pytest.mark.slow
 
 # MEPDG's percent slabs cracked at the critical node saturates at this traffic (99.99 %:
 # its derivative is about 0 and central differences are noise); it is checked below at
-# a traffic that leaves it near 16 %
+# a traffic that leaves it near 16 % (18 trucks a day with the concrete's strength gain
+# with age; 5 a day gave 16 % with the constant 28-day strength)
 BASE_OUTPUTS = ("peak_aggregate_load", "slab_damage", "slab_cracking")
 
 
@@ -41,7 +42,7 @@ def base():
 
 @pytest.mark.parametrize("name", ["drive.beta", "built_in_curl"])
 def test_percent_slabs_cracked_gradient_where_it_does_not_saturate(name):
-    scenario = Scenario().with_overrides({**SMALL, "traffic.vehicles_per_day": 5})
+    scenario = Scenario().with_overrides({**SMALL, "traffic.vehicles_per_day": 18})
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
     g = scenario_gradient(scenario, wrt=[name], outputs=("percent_slabs_cracked",), pipeline=pipe)
     assert 5 < g.values["percent_slabs_cracked"] < 50
