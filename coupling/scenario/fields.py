@@ -86,8 +86,9 @@ def boolean(default, doc):
 
 def switch(row: Parameter):
     """A yes-or-no key whose row (meaning, default, source) is a package's
-    (``pavement.parameters.STRENGTH_GAIN``); its documentation names the source."""
-    return _spec("bool", row.default, f"{row.meaning} (source: {row.source})", parameter=row)
+    (``pavement.parameters.STRENGTH_GAIN``), kept as ``row`` (not ``parameter``: it has no
+    unit or range); its documentation names the source."""
+    return _spec("bool", row.default, f"{row.meaning} (source: {row.source})", row=row)
 
 
 def choice(default, choices, doc):

@@ -120,9 +120,9 @@ def key_lines(key: str, meta: dict | None, default, paper) -> list:
         return lines + [_field("Keys", SEE_BELOW[kind])]
     shown = toml_text(default)
     row = meta.get("parameter")
-    if row is not None and kind == "bool":  # a switch with a row: its source
+    if "row" in meta:  # a switch with a row (no unit, no range): its source
         lines += [_field("Default", literal(shown)), _field("One of", "true, false"),
-                  _field("Source", row.source or NOT_STATED)]  # fmt: skip
+                  _field("Source", meta["row"].source or NOT_STATED)]  # fmt: skip
     elif row is not None:
         lines += row_lines(row, shown)
         if kind in ("quantity", "quantity_list"):

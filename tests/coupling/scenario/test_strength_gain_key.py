@@ -24,7 +24,7 @@ FLEX = {"pavement.type": "flexible"}
 
 def test_the_key_is_its_row_true_by_default_with_its_source():
     meta = {f.name: f.metadata for f in dataclasses.fields(PavementSection)}["strength_gain"]
-    assert meta["kind"] == "bool" and meta["parameter"] is STRENGTH_GAIN
+    assert meta["kind"] == "bool" and meta["row"] is STRENGTH_GAIN and "parameter" not in meta
     assert STRENGTH_GAIN.default is True and Scenario().pavement.strength_gain is True
     assert "MEPDG" in STRENGTH_GAIN.source and "NCHRP 1-37A Part 2 Ch. 2" in STRENGTH_GAIN.source
     assert STRENGTH_GAIN.source in meta["doc"]  # the annotated file's comment names it
