@@ -11,7 +11,7 @@ built-in curl (total gradients 21.9, -4.4, -21.9, -35.0, -48.1 K/m).
    at the chain's 0.1 m spacing from the approach joint, 2S1 drive axle, night and day
    curl): "before" is the direct path (``ContactRow.solve`` per position from the previous
    position's set: block tridiagonal Cholesky per set, Woodbury within LOW_RANK_MAX
-   points; tangents with its factor), "now" ``contact_states._group_compute`` (CG
+   points; tangents with its factor), "now" ``contact_states.group_states`` (CG
    preconditioned with the predicted set's banded Cholesky, ``contact_pcg``); the two
    compared (same converged sets, largest stress and tangent differences), and the cold
    base-case build each implies (levels x tire groups x positions of the row, plus the
@@ -123,9 +123,9 @@ def compare_group_states(slab, positions, axles, g, npos):
     compared, and the cold base-case build each implies: before, the curled state per
     level and group; now, per level (kept for the level's groups); then per position."""
     from pavement.rigid.contact_states import (
-        _axle_spec,
+        axle_spec,
         _curled_solution,
-        _group_compute,
+        group_states,
         _reference,
         _state_load,
         contact_row,
@@ -142,11 +142,11 @@ def compare_group_states(slab, positions, axles, g, npos):
     with one_blas_thread():
         _reference(row, g, _curled_solution(row, _state_load(slab, row, g), g))
     setup1 = time.process_time() - c
-    specs = [_axle_spec(slab, a) for a in axles]
+    specs = [axle_spec(slab, a) for a in axles]
     rects = [slab.tire_rectangles(positions + off, **t) for off, _, t in specs]
     sets1 = []
     c = time.process_time()
-    ds = _group_compute(slab, positions, specs, rects, g, record=sets1)
+    ds = group_states(slab, positions, specs, rects, g, record=sets1)
     now = (time.process_time() - c) / len(positions)
     same = sum(np.array_equal(a, b) for a, b in zip(sets0, sets1, strict=True))
     s1, t1 = ds.stress_bottom_xx.values, ds.tangent_stress_bottom_xx.values.transpose(1, 0, 2)

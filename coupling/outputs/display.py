@@ -39,6 +39,7 @@ KINDS: dict[str, dict[str, tuple[str, float]]] = {
     "percent": {"us": ("%", 1.0), "si": ("%", 1.0)},
     "roughness": {"us": ("in/mi", 1e-3 / INCH * MI), "si": ("m/km", 1.0)},
     "slope_variance": {"us": ("rad^2", 1.0), "si": ("rad^2", 1.0)},
+    "gradient": {"us": ("degF/in", INCH * 1.8), "si": ("K/m", 1.0)},
     "ratio": {"us": ("", 1.0), "si": ("", 1.0)},
     "count": {"us": ("", 1.0), "si": ("", 1.0)},
     "years": {"us": ("years", 1.0), "si": ("years", 1.0)},
@@ -48,7 +49,7 @@ KINDS: dict[str, dict[str, tuple[str, float]]] = {
 SI_UNITS = {
     "length": "m", "thickness": "m", "area": "m^2", "force": "N", "speed": "m/s",
     "stress": "Pa", "modulus": "Pa", "subgrade_modulus": "Pa/m", "percent": "percent",
-    "roughness": "m/km", "slope_variance": "rad^2",
+    "roughness": "m/km", "slope_variance": "rad^2", "gradient": "K/m",
     "ratio": "1", "count": "1", "years": "year", "text": "",
 }  # fmt: skip
 

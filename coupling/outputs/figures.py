@@ -16,7 +16,7 @@ from pathlib import Path
 import xarray as xr
 
 from coupling.outputs import style
-from coupling.outputs.display import DEFAULT_UNITS, axis_label, convert
+from coupling.outputs.display import DEFAULT_UNITS, axis_label, convert, unit_label
 from coupling.outputs.files import apply_user_mode
 
 CASE_LABEL = {"dynamic": "moving dynamic load", "static": "moving constant (static) load"}
@@ -206,6 +206,49 @@ def plot_damage_by_year(ds: xr.Dataset, ax=None, units: str = DEFAULT_UNITS):
     return style.finish(ax, ds)
 
 
+def plot_slab_contact(ds: xr.Dataset, ax=None, units: str = DEFAULT_UNITS):
+    """Where the curled slab lifts off its tensionless foundation, per gradient bin.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A rigid run's results on a tensionless foundation (``curled_deflection``,
+        ``lift_off_fraction`` and ``gradient`` per ``gradient_bin``).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    units : {"us", "si"}
+        Display units of the slab's plan and the gradients.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The slab's plan with each bin's lifted area (no traffic) outlined and shaded.
+    """
+    import numpy as np
+
+    ax = _axes(ax)
+    x = convert(ds["x"].values, "length", units)
+    y = convert(ds["y"].values, "length", units)
+    nx = np.unique(ds["x"].values).size
+    X, Y = x.reshape(nx, -1), y.reshape(nx, -1)
+    colours = ax._get_lines.get_next_color
+    for b in range(ds.sizes["gradient_bin"]):
+        w = ds["curled_deflection"].isel(gradient_bin=b).values.reshape(nx, -1)
+        lifted = float(ds["lift_off_fraction"].isel(gradient_bin=b))
+        g = convert(float(ds["gradient"].isel(gradient_bin=b)), "gradient", units)
+        colour = colours()
+        label = f"{g:+.2f} {unit_label('gradient', units)}: {100 * lifted:.0f} % lifted"
+        if (w < 0).any():
+            ax.contourf(X, Y, (w < 0).astype(float), levels=[0.5, 1.5], colors=[colour], alpha=0.15)
+            ax.contour(X, Y, w, levels=[0.0], colors=[colour], linewidths=1.2)
+        ax.plot([], [], color=colour, label=label)
+    ax.set_xlabel(axis_label("along travel from the approach joint", "length", units))
+    ax.set_ylabel(axis_label("from the outer edge", "length", units))
+    ax.set_aspect("equal")
+    ax.grid(False)
+    return style.finish(ax, ds, legend_title="gradient bin (curl and self-weight, no traffic)")
+
+
 def _save(fig, path: Path, fmt: str) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix="." + fmt, dir=path.parent)
     os.close(fd)
@@ -254,6 +297,8 @@ def save_plots(
         ("damage_by_year", plot_damage_by_year),
         ("damage_by_region", plot_damage_by_region),
     ]
+    if "curled_deflection" in ds:  # a tensionless foundation: where the slab lifts off
+        helpers.append(("slab_contact", plot_slab_contact))
     if "slab_damage_by_vehicle" in ds:  # a fleet: damage shares by truck and axle group
         from coupling.traffic.fleet_results import plot_damage_share
 
@@ -277,5 +322,6 @@ __all__ = [
     "plot_cracking_growth",
     "plot_damage_by_region",
     "plot_damage_by_year",
+    "plot_slab_contact",
     "save_plots",
 ]

@@ -19,11 +19,14 @@ from coupling.outputs.figures import (  # noqa: F401  (the plots' public home wa
     plot_cracking_growth,
     plot_damage_by_region,
     plot_damage_by_year,
+    plot_slab_contact,
     save_plots,
 )
 from coupling.outputs.files import apply_user_mode
 from coupling.outputs.provenance import cf_dataset
-from dynapave.units import FT, INCH
+from dynapave.units import FT, INCH, to_si
+
+DEGF_PER_IN = to_si("1 degF/in", "K/m", "gradient")
 
 M_TO_IN = 1.0 / INCH
 #: where the traffic share of each gradient bin comes from (:mod:`coupling.traffic.climate`)
@@ -98,6 +101,13 @@ def summary(ds: xr.Dataset) -> dict:
     for key in ("lateral_wander", "hourly_traffic"):  # the traffic's spread over the lane, day
         if key in ds.attrs:
             out[key] = str(ds.attrs[key])
+    if "foundation" in ds.attrs:
+        out["foundation"] = str(ds.attrs["foundation"])
+    if "lift_off_fraction" in ds:  # tensionless: per gradient bin, the curled slab
+        out["lift_off_percent_by_gradient_bin"] = [
+            100 * float(v) for v in ds["lift_off_fraction"].values
+        ]
+        out["gradient_bins_degF_per_in"] = [float(g) / DEGF_PER_IN for g in ds["gradient"].values]
     return out
 
 
@@ -200,7 +210,28 @@ def summary_lines(s: dict) -> list[Line]:
     if "hourly_traffic" in s:
         source = HOURLY_TRAFFIC.get(s["hourly_traffic"], s["hourly_traffic"])
         lines.append(Line("share of traffic at each temperature gradient", source, "text"))
+    if "foundation" in s:
+        lines.append(
+            Line("slab foundation", FOUNDATIONS.get(s["foundation"], s["foundation"]), "text")
+        )
+    if "lift_off_percent_by_gradient_bin" in s:
+        bins = ", ".join(
+            f"{lift:.0f} % at {g:+.2f} degF/in"
+            for lift, g in zip(
+                s["lift_off_percent_by_gradient_bin"], s["gradient_bins_degF_per_in"], strict=True
+            )
+        )
+        lines.append(Line("  curled slab lifted off (no traffic)", bins, "text"))
     return lines
+
+
+#: the summary's words for ``pavement.foundation``
+FOUNDATIONS = {
+    "tensionless": "tensionless Winkler springs (compression only, the slabs' weight on "
+    "them): a curled slab lifts off",
+    "full_contact": "Winkler springs in full contact (tension too: a curled slab is held "
+    "down; the paper's)",
+}
 
 
 def format_summary(s: dict, units: str = DEFAULT_UNITS, scenario_toml: str | None = None) -> str:

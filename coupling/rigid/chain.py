@@ -17,6 +17,7 @@ from coupling.rigid import gradient as rigid_gradient
 from coupling.rigid.pipeline import Pipeline
 from coupling.shared.chain import PipelineSteps, Progress, headline_scalars, quiet
 from coupling.shared.solver import SolverSettings
+from dynapave.errors import ScenarioError
 
 #: the headline numbers of :func:`coupling.outputs.results.summary` a study keeps
 SUMMARY_OUTPUTS = (
@@ -99,8 +100,21 @@ class RigidChain(PipelineSteps):
 
     @classmethod
     def check_gradient(cls, scenario, wrt, outputs) -> tuple:
-        """:func:`coupling.rigid.gradient.check_request` for the scenario's truck."""
-        return rigid_gradient.check_request(scenario.vehicle.type, wrt, outputs)
+        """:func:`coupling.rigid.gradient.check_request` for the scenario's truck; on a
+        tensionless foundation not with respect to ``built_in_curl`` (the contact set
+        moves with the curl: no derivative of the cached states)."""
+        checked = rigid_gradient.check_request(scenario.vehicle.type, wrt, outputs)
+        if (
+            scenario.pavement.foundation == "tensionless"
+            and rigid_gradient.BUILT_IN_CURL in checked[0]
+        ):
+            raise ScenarioError(
+                f"wrt = {rigid_gradient.BUILT_IN_CURL!r}: not available with "
+                'pavement.foundation = "tensionless" (the slabs\' contact with the '
+                "foundation changes with the curl); differentiate it with "
+                'pavement.foundation = "full_contact" or by finite differences'
+            )
+        return checked
 
     @classmethod
     def from_pipeline(cls, pipeline: Pipeline, scenario=None) -> RigidChain:

@@ -40,7 +40,9 @@ class ComponentCriterion:
         return pipe.life_inputs(forces_by_level, "bottom_up", point)
 
     def lives(self, pipe, forces_by_level, point) -> dict:
-        """``{mode: (damage, load_stress, by_group)}`` at lateral wander ``point``."""
+        """``{mode: (damage, load_stress, by_group)}`` at lateral wander ``point`` (on a
+        tensionless foundation a ``(point, bin)`` pair,
+        :meth:`coupling.rigid.pipeline.Pipeline.life_points`)."""
         return service_life_pair(self.life_inputs(pipe, forces_by_level, point))
 
     def slab_outputs(self, pipe, forces_by_level, wanted) -> tuple:

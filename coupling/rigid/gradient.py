@@ -183,7 +183,7 @@ def component_slab_outputs(pipe, forces_by_level, wanted):
     # with lateral wander the damage is the weighted sum over the points' passes; both
     # modes from one pass per point, all outputs' products at once
     # (coupling.rigid.mode_pair_adjoint)
-    points = pipe.lateral_points()
+    points = pipe.life_points()  # tensionless: each point's gradient bins too
     used = _levels_used(pipe)
     runs = [
         (
@@ -210,7 +210,7 @@ def component_slab_outputs(pipe, forces_by_level, wanted):
     for w, cumulative, record in runs:
         damage_bar = np.zeros((n_out, *cumulative.shape))  # (output, mode, year, node)
         damage_bar[:, :, -1] = w * seeds
-        bar = damage_by_year_pair_vjp(record, damage_bar)
+        bar = pipe.real_axles(damage_by_year_pair_vjp(record, damage_bar))
         for total, b in zip(level_bars, bar.forces, strict=True):
             total += b
         offsets_bar += bar.offsets
@@ -218,6 +218,8 @@ def component_slab_outputs(pipe, forces_by_level, wanted):
         thermal_bar += bar.thermal
     # thermal = +-(g_bin + g_built_in) * unit response: top-down has minus
     built_in = np.einsum("omn,m,n->o", thermal_bar, [1.0, -1.0], pipe.thermal_unit)
+    if pipe.contact is not None:  # the curled states are not linear in the gradient
+        built_in = np.full(n_out, np.nan)
     adj = {
         out: OutputCotangent(
             forces=[b[o] for b in level_bars],

@@ -14,12 +14,19 @@ import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import xarray as xr
 
 from coupling.outputs import progress
 from coupling.outputs.progress import Progress
 from coupling.outputs.style import import_ahead
+from coupling.rigid.contact_passes import (
+    ContactPasses,
+    contact_passes,
+    tensionless_lives,
+    with_foundation,
+)
+from coupling.rigid.contact_passes import life_points as contact_life_points
 from coupling.rigid.criteria import COMPONENT, CRITERIA
+from coupling.rigid.dataset import build_dataset  # noqa: F401  (its home was here)
 from coupling.rigid.life import LifeInputs
 from coupling.rigid.measures import MODES, cracking_measures
 from coupling.rigid.one_pass import PassOperator, aggregate_force
@@ -78,6 +85,10 @@ class Pipeline:
     criterion: object = COMPONENT
     #: simulator overrides (SI) of every run: a fleet entry's speed, parameters and load
     run_overrides: dict = field(default_factory=dict)
+    #: ``pavement.foundation = "tensionless"``: the pass operators and curled states per
+    #: wander point and gradient bin (:mod:`coupling.rigid.contact_passes`); None: full
+    #: contact
+    contact: ContactPasses | None = None
 
     @classmethod
     def build(
@@ -166,6 +177,13 @@ class Pipeline:
             slab, vehicle, offsets, spacing, operator.groups, say, wheel_path=operator
         )
         timings["slab model"] += time.perf_counter() - t
+        contact = None
+        if case.pavement.foundation == "tensionless":
+            t = time.perf_counter()
+            contact = contact_passes(
+                case, vehicle, infl, thermal, offsets, spacing, groups, wander, say
+            )
+            timings["slab model"] += time.perf_counter() - t
         return cls(
             case=case,
             profile=profile,
@@ -189,6 +207,7 @@ class Pipeline:
             wander=wander,
             fault_levels=np.asarray(levels, float),
             criterion=CRITERIA[case.analysis.stress_criterion],
+            contact=contact,
         )
 
     @property
@@ -211,10 +230,10 @@ class Pipeline:
         """Slab passes the service life evaluates (the progress of stage 5): per distinct
         fault and the moving constant load (principal criterion: and the load alone
         twice; component criterion: both cracking modes from one pass), per repetition
-        group and lateral wander point."""
+        group and lateral wander point (and gradient bin on a tensionless foundation)."""
         calls = self.criterion.pass_calls(len({float(f) for f in self.faults}))
         groups = 1 if self.operator.groups is None else len(self.operator.groups)
-        points = 1 if self.wander is None else len(self.wander.operators)
+        points = len(self.life_points())
         return calls * groups * points * len(self.slabs)
 
     def _overrides(self, fault):
@@ -236,6 +255,20 @@ class Pipeline:
             return [(1.0, None)]
         return [(float(w), k) for k, w in enumerate(self.wander.weights)]
 
+    def life_points(self) -> list[tuple[float, object]]:
+        """``(weight, point)`` of each pass whose damage adds up to the traffic's: the
+        lateral wander points (:meth:`lateral_points`), and on a tensionless foundation
+        each point's gradient bins with traffic (``point = (wander point, bin)``, weight
+        times the bin's share, :func:`coupling.rigid.contact_passes.life_points`)."""
+        if self.contact is None:
+            return self.lateral_points()
+        return contact_life_points(self.lateral_points(), self.case.slab.climate().shares)
+
+    def real_axles(self, bar):
+        """A :class:`~coupling.rigid.cotangents.LifeCotangent` of a tensionless pass in
+        the truck's axles (:meth:`ContactPasses.real_axles`; unchanged in full contact)."""
+        return bar if self.contact is None else self.contact.real_axles(bar)
+
     def life_inputs(
         self, forces_by_level: list[AxleForces], mode: str = "bottom_up", point=None
     ) -> LifeInputs:
@@ -243,16 +276,20 @@ class Pipeline:
         and the cracking ``mode``: ``"bottom_up"`` (bottom-fibre stress of
         ``analysis.stress_component``'s direction) or ``"top_down"`` (the top fibre's:
         load and curling stress both change sign); ``point``: the passes at that lateral
-        wander point (:meth:`lateral_points`; None: on the single wheel path)."""
+        wander point (:meth:`lateral_points`; None: on the single wheel path), on a
+        tensionless foundation a ``(point, bin)`` of :meth:`life_points`."""
         case = self.case
         if mode not in MODES:
             raise ValueError(f"mode = {mode!r}: unknown; valid: {', '.join(MODES)}")
         top = mode == "top_down"
-        if point is None:
+        cell = point if isinstance(point, tuple) else None  # tensionless: (point, bin)
+        if cell is not None:
+            operator = None  # the cell's (ContactPasses.life_inputs)
+        elif point is None:
             operator = self.top_operator if top else self.operator
         else:
             operator = self.wander.operator(point, top)
-        return LifeInputs(
+        inputs = LifeInputs(
             operator=operator,
             joints=self.joints,
             slabs=self.slabs,
@@ -265,6 +302,7 @@ class Pipeline:
             modulus_of_rupture=case.pavement.modulus_of_rupture,
             law=case.analysis.fatigue_law,
         )
+        return inputs if cell is None else self.contact.life_inputs(inputs, cell, top)
 
     def principal_life_inputs(self, forces_by_level: list[AxleForces], point=None) -> LifeInputs:
         """The :class:`~coupling.rigid.life.LifeInputs` of
@@ -295,6 +333,8 @@ class Pipeline:
             return self.criterion.lives(self, forces_by_level, k)
 
         points = self.lateral_points()
+        if self.contact is not None:  # a tensionless foundation: (point, bin) passes
+            return tensionless_lives(lives, points, self.case.slab.climate().shares)
         # independent points on one thread per core, summed in order (the serial numbers)
         by_point = map_points(lives, [k for _, k in points])
         return [(w, life) for (w, _), life in zip(points, by_point, strict=True)]
@@ -342,149 +382,7 @@ class Pipeline:
             attrs={**case.attrs(), **limits.describe_case(case, self.levels, self.faults)},
         )
         ds = with_wander_damage(ds, self.wander, by_point, self.areas, pv.wheel_path_offset)
+        gradients = case.slab.climate().gradients + case.slab.built_in_gradient
+        ds = with_foundation(ds, self.contact, gradients)
         self.timings["pass and life"] = time.perf_counter() - t
         return ds
-
-
-def build_dataset(
-    *,
-    groups,
-    group_damage,
-    measures,
-    stations,
-    aggregate,
-    axle_force,
-    axle_names,
-    years,
-    faults,
-    passes,
-    damage,
-    load_stress,
-    nodes,
-    areas,
-    attrs,
-) -> xr.Dataset:
-    """Assemble the labelled results of a scenario run (units in attributes);
-    ``measures``: the cracking measures of the damage by mode
-    (:func:`coupling.rigid.measures.cracking_measures`)."""
-    mode_damage = measures["slab_damage_by_mode"]
-    percent_slabs_cracked = measures["percent_slabs_cracked"]
-    probability, region_area = measures["probability"], measures["cracked_area"]
-    slab_cracking, slab_damage = measures["slab_cracking"], measures["slab_damage"]
-    case = ["dynamic", "static"]
-    ds = xr.Dataset(
-        {
-            "aggregate_force": (
-                ("case", "station"),
-                aggregate,
-                {"units": "1", "long_name": "mean aggregate load / static load (eq. 5)"},
-            ),
-            "axle_force": (
-                ("case", "axle", "station"),
-                axle_force,
-                {"units": "1", "long_name": "mean axle load / static axle load"},
-            ),
-            "fault_height": (
-                ("year",),
-                faults,
-                {"units": "m", "long_name": "joint fault height at the end of the year"},
-            ),
-            "passes": (("year",), passes, {"units": "1", "long_name": "vehicle passes"}),
-            "damage": (
-                ("case", "year", "node"),
-                damage,
-                {
-                    "units": "1",
-                    "long_name": "cumulative Miner fatigue damage, bottom-up plus top-down",
-                },
-            ),
-            "cracking_probability": (
-                ("case", "year", "node"),
-                probability,
-                {
-                    "units": "1",
-                    "long_name": "probability of fatigue cracking (lognormal scatter of "
-                    "fatigue life, bottom-up or top-down)",
-                },
-            ),
-            "slab_cracking": (
-                ("case", "year"),
-                slab_cracking,
-                {
-                    "units": "percent",
-                    "long_name": "area-weighted probability of cracking (the paper's figure 6)",
-                },
-            ),
-            "slab_damage": (
-                ("case", "year"),
-                slab_damage,
-                {"units": "1", "long_name": "area-weighted mean Miner damage"},
-            ),
-            "slab_damage_by_group": (
-                ("case", "year", "group"),
-                group_damage,
-                {
-                    "units": "1",
-                    "long_name": "area-weighted mean Miner damage of each repetition group",
-                },
-            ),
-            "percent_slabs_cracked": (
-                ("case", "year"),
-                percent_slabs_cracked,
-                {
-                    "units": "percent",
-                    "long_name": "percent slabs cracked (MEPDG transfer of the critical node's "
-                    "damage, bottom-up and top-down combined B + T - B T)",
-                },
-            ),
-            "slab_damage_by_mode": (
-                ("case", "year", "mode"),
-                mode_damage,
-                {
-                    "units": "1",
-                    "long_name": "area-weighted mean Miner damage, bottom-up and top-down",
-                },
-            ),
-            "cracked_area": (
-                ("case", "year", "region"),
-                region_area,
-                {"units": "m^2", "long_name": "expected cracked area by region"},
-            ),
-            "load_stress": (
-                ("case", "mode", "node"),
-                load_stress,
-                {
-                    "units": "Pa",
-                    "long_name": "mean pass-maximum load stress, first year, bottom (bottom-up) "
-                    "and top fibre (top-down)",
-                },
-            ),
-            "node_area": (("node",), areas, {"units": "m^2"}),
-        },
-        coords={
-            "case": case,
-            "station": (
-                "station",
-                stations,
-                {"units": "m", "long_name": "distance from the approach joint"},
-            ),
-            "axle": list(axle_names),
-            "group": list(groups),
-            "mode": list(MODES),
-            "year": ("year", years, {"units": "year"}),
-            "region": ("region", np.arange(1, region_area.shape[-1] + 1)),
-            "node": np.arange(len(nodes["x"])),
-            "x": (
-                "node",
-                np.asarray(nodes["x"]),
-                {"units": "m", "long_name": "along travel from the approach joint"},
-            ),
-            "y": (
-                "node",
-                np.asarray(nodes["y"]),
-                {"units": "m", "long_name": "from the outer slab edge"},
-            ),
-        },
-        attrs=attrs,
-    )
-    return ds

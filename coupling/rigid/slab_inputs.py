@@ -203,6 +203,7 @@ class SlabInputs:
             joint_lte=pv.joint_lte,
             doweled=pv.doweled,
             thermal_expansion=pv.thermal_expansion,
+            unit_weight=pv.unit_weight,
         )
         key = tuple(sorted(inputs.items()))
         kept = KEPT_SLAB_MODELS.get(key)

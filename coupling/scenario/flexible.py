@@ -89,7 +89,7 @@ SHIFTS = ("arrhenius", "wlf", "none")
 RIGID_ONLY_KEYS = (
     "joint_spacing", "thickness", "elastic_modulus", "poisson_ratio", "modulus_of_rupture",
     "foundation_k", "thermal_expansion", "doweled", "joint_lte", "fault_height", "curl",
-    "warp_radius", "subgrade", "subbase",
+    "warp_radius", "subgrade", "subbase", "foundation",
 )  # fmt: skip
 #: ``[pavement]`` keys of the layered model only.
 FLEXIBLE_ONLY_KEYS = ("layers", "flexible")

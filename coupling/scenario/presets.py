@@ -13,6 +13,10 @@ its choice; where it does not, the preset keeps the practice default and says so
 - ``climate.gradients`` and ``climate.shares``: three levels, night -1, neutral 0 and
   day +1.5 degF/in, with 35/30/35 % of the traffic (the paper states no distribution:
   these are the illustrative levels dynapave used before it had climate bins);
+- ``pavement.foundation = "full_contact"``: the Winkler foundation as the paper's slab
+  model has it, springs in tension too (the paper does not say whether PMARP let the
+  slab lift off; the practice default is "tensionless", as ISLAB2000 and EverFE can
+  model it);
 - not changed, because the paper does not state them: the fatigue law (MEPDG), the
   cracking measures, the eq. 2 reading (cumulative passes in both: the one that gives the
   paper's own 0.5 in base case), the load repetitions (axle groups in both: the paper
@@ -35,6 +39,7 @@ PRESETS: dict[str, dict] = {
         "climate.built_in_curl": "0 degF",
         "climate.gradients": ["-1 degF/in", "0 degF/in", "1.5 degF/in"],
         "climate.shares": [0.35, 0.30, 0.35],
+        "pavement.foundation": "full_contact",
     },
 }
 

@@ -114,6 +114,13 @@ class PavementSection(Section):
     foundation_k: float = parameter(PAVEMENT["foundation_k"])
     thermal_expansion: float = parameter(PAVEMENT["thermal_expansion"])
     unit_weight: float = parameter(PAVEMENT["unit_weight"])
+    foundation: str = choice(
+        "tensionless", ("tensionless", "full_contact"),
+        "the slabs' foundation: 'tensionless' (Winkler springs in compression only, the "
+        "slabs' own weight on them: a curled slab lifts off, as ISLAB2000 and EverFE model "
+        "it; practice) or 'full_contact' (springs in tension too: the paper's Winkler "
+        "foundation)",
+    )  # fmt: skip
     doweled: bool = boolean(
         False, "doweled joints (faulting by eq. 3) or undoweled (eq. 2, the base case)"
     )

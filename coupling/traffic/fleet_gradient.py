@@ -63,7 +63,7 @@ def fleet_measures(fleet, forces: list, outputs=MEASURES):
         pipe = v.pipeline
         points = [
             (w, damage_by_year_pair(pipe.life_inputs(f, MODES[0], k)))
-            for w, k in pipe.lateral_points()
+            for w, k in pipe.life_points()
         ]
         runs.append(points)
         damage = weighted_sum([w for w, _ in points], [run[0][:, -1] for _, run in points])
@@ -73,16 +73,19 @@ def fleet_measures(fleet, forces: list, outputs=MEASURES):
     return {o: float(measures[o]) for o in outputs}, final, runs
 
 
-def variant_bars(points, seeds: np.ndarray):
+def variant_bars(points, seeds: np.ndarray, pipe=None):
     """The cotangents of a variant's forces at each fault level (n_out, n_axles,
     n_distance) and of its axle offsets (n_out, n_axles) from ``seeds`` (n_out, mode,
     node), the derivatives of the outputs with respect to its final-year damage, summed
-    over its wander ``points`` (``[(weight, run)]``, :func:`fleet_measures`)."""
+    over its wander ``points`` (``[(weight, run)]``, :func:`fleet_measures`; on a
+    tensionless foundation each point's gradient bins, ``pipe`` its pipeline)."""
     level_bars = offsets_bar = None
     for w, (cumulative, record) in points:
         bar = np.zeros((seeds.shape[0], *cumulative.shape))
         bar[:, :, -1] = w * seeds
         point = damage_by_year_pair_vjp(record, bar)
+        if pipe is not None:
+            point = pipe.real_axles(point)
         if level_bars is None:
             level_bars, offsets_bar = point.forces, point.offsets
         else:
@@ -129,7 +132,7 @@ def fleet_gradient(
         v = fleet.variants[i]
         sim, (P, states, _) = v.pipeline.simulator, solved[i]
         level_bars, offsets_bar = variant_bars(
-            runs[i], fleet.weight(v) * np.stack([seeds[o] for o in outputs])
+            runs[i], fleet.weight(v) * np.stack([seeds[o] for o in outputs]), v.pipeline
         )
         jacobian = sim.axle_geometry_jacobian(P[0]).offsets
         g = {o: offsets_bar[k] @ jacobian for k, o in enumerate(outputs)}

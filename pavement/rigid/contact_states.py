@@ -186,7 +186,7 @@ def contact_by_level(slab, gradients, *, cache_dir=None) -> xr.Dataset:
     return ds
 
 
-def _axle_spec(slab, axle):
+def axle_spec(slab, axle):
     """An axle of a group as SI values: offset (m), static load (N), tire arguments."""
     a = dict(axle)
     offset = to_si(a.pop("offset", 0.0), "m", "offset")
@@ -236,7 +236,7 @@ def group_contact_influence(slab, positions, axles, gradient, *, cache_dir=None)
             [to_si(p, "m", "positions") for p in np.ravel(np.asarray(positions, dtype=object))]
         )
     )
-    specs = [_axle_spec(slab, a) for a in axles]
+    specs = [axle_spec(slab, a) for a in axles]
     rects = [slab.tire_rectangles(positions + off, **tires) for off, _, tires in specs]
     key = slab._cache_key(
         "contact_group",
@@ -247,7 +247,7 @@ def group_contact_influence(slab, positions, axles, gradient, *, cache_dir=None)
     )
 
     def compute():
-        return _group_compute(slab, positions, specs, rects, g)
+        return group_states(slab, positions, specs, rects, g)
 
     return cached(key, compute, cache_dir)
 
@@ -267,7 +267,7 @@ def _extrapolate(hist, x):
     return sum(wi * h[1] for wi, h in zip(w, pts, strict=True))
 
 
-def _group_compute(slab, positions, specs, rects, g, record=None):
+def group_states(slab, positions, specs, rects, g, record=None):
     """The group's states and tangents; ``record`` (a list): gets each position's
     converged set of lifted points (for comparisons)."""
     from .slab import one_blas_thread

@@ -97,21 +97,31 @@ class RigidPavement:
         from .contact_states import group_contact_influence
 
         name, sign = self._stored(component)
-        axles = [
-            dict(
-                offset=float(o),
-                load=float(load),
-                tires_per_side=t.tires_per_side,
-                tire_pressure=t.tire_pressure,
-                axle_load=t.axle_load,
-                wheel_path_offset=t.wheel_path_offset,
-            )
-            for t, o, load in zip(tires, offsets, static_loads, strict=True)
-        ]
+        axles = _axle_dicts(tires, offsets, static_loads)
         ds = group_contact_influence(self.slab, positions, axles, state, cache_dir=self.cache_dir)
         static = sign * np.asarray(ds[name].transpose("position", "node").values)
         tangent = sign * np.asarray(ds[f"tangent_{name}"].values)
         return static, tangent
+
+    def lift_off_correction(self, tires, offsets, static_loads, positions, state, stride=1):
+        """What a tensionless foundation (with the slab's self-weight) adds to the
+        full-contact responses of an axle group: a Dataset with ``static_<component>``
+        (("position", "node"), at the static loads), ``tangent_<component>`` (("axle",
+        "position", "node"), per N), ``curled_<component>`` (("node",), no load) and
+        ``contact_fraction`` for the bottom-fibre components and deflection; arguments
+        as :meth:`group_contact_influence`, ``stride`` as
+        :func:`pavement.rigid.contact_correction.group_correction` (computed on a coarse
+        mesh there; its error is stated in ARCHITECTURE.md)."""
+        from .contact_correction import group_correction
+
+        return group_correction(
+            self.slab,
+            positions,
+            _axle_dicts(tires, offsets, static_loads),
+            state,
+            stride=stride,
+            cache_dir=self.cache_dir,
+        )
 
     def curled_state(self, state):
         """The slabs under the gradient ``state`` (K/m) and (tensionless) their weight,
@@ -126,3 +136,19 @@ class RigidPavement:
         ``damage.damage_per_repetition(response / modulus_of_rupture, law)``."""
         ratio = np.asarray(response, float) / self.slab.modulus_of_rupture
         return np.asarray(damage.damage_per_repetition(ratio, law=law))
+
+
+def _axle_dicts(tires, offsets, static_loads) -> list[dict]:
+    """The axles of a group as :func:`pavement.rigid.contact_states.group_contact_influence`
+    takes them, from their tire sets, offsets (m) and static loads (N)."""
+    return [
+        dict(
+            offset=float(o),
+            load=float(load),
+            tires_per_side=t.tires_per_side,
+            tire_pressure=t.tire_pressure,
+            axle_load=t.axle_load,
+            wheel_path_offset=t.wheel_path_offset,
+        )
+        for t, o, load in zip(tires, offsets, static_loads, strict=True)
+    ]

@@ -5,7 +5,7 @@ import time
 
 import numpy as np
 
-from pavement.rigid.contact_states import _axle_spec, _responses, _state_load, contact_row
+from pavement.rigid.contact_states import axle_spec, _responses, _state_load, contact_row
 from pavement.rigid.slab import one_blas_thread
 
 
@@ -33,7 +33,7 @@ def direct_group_states(slab, positions, axles, g):
     Returns (setup CPU s: the curled state; sets, stress_xx (positions, nodes),
     tangent_xx (positions, nodes, axles), iterations)."""
     row = contact_row(slab)
-    specs = [_axle_spec(slab, a) for a in axles]
+    specs = [axle_spec(slab, a) for a in axles]
     cols = load_columns(slab, row, positions, specs)
     f0 = _state_load(slab, row, g)
     sets, stress, tangent, its = [], [], [], []

@@ -345,6 +345,7 @@ def test_a_real_run_killed_while_plotting_leaves_the_first_runs_set(tmp_path):
         "damage_by_region.png",
         "damage_by_year.png",
         "results.nc",
+        "slab_contact.png",  # the tensionless foundation's curled slab
     ]
     for name, row in files.items():
         assert hashlib.sha256((out / name).read_bytes()).hexdigest() == row["sha256"]

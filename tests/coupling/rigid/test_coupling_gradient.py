@@ -27,11 +27,14 @@ pytestmark = pytest.mark.slow
 # its derivative is about 0 and central differences are noise); it is checked below at
 # a traffic that leaves it near 16 %
 BASE_OUTPUTS = ("peak_aggregate_load", "slab_damage", "slab_cracking")
+# the derivative in built_in_curl needs the full-contact foundation (on a tensionless one
+# the contact set moves with the curl; its gradients: test_tensionless_chain.py)
+FULL = {"pavement.foundation": "full_contact"}
 
 
 @pytest.fixture(scope="module")
 def base():
-    scenario = Scenario().with_overrides(SMALL)
+    scenario = Scenario().with_overrides({**SMALL, **FULL})
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
     g = scenario_gradient(
         scenario, wrt=list(STEPS), outputs=BASE_OUTPUTS, pipeline=pipe, rtol=RTOL, atol=ATOL
@@ -41,7 +44,7 @@ def base():
 
 @pytest.mark.parametrize("name", ["drive.beta", "built_in_curl"])
 def test_percent_slabs_cracked_gradient_where_it_does_not_saturate(name):
-    scenario = Scenario().with_overrides({**SMALL, "traffic.vehicles_per_day": 5})
+    scenario = Scenario().with_overrides({**SMALL, **FULL, "traffic.vehicles_per_day": 5})
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
     g = scenario_gradient(scenario, wrt=[name], outputs=("percent_slabs_cracked",), pipeline=pipe)
     assert 5 < g.values["percent_slabs_cracked"] < 50

@@ -12,7 +12,9 @@ from coupling.run import MODES, Pipeline, scenario_gradient
 from coupling.scenario import Scenario
 
 pytestmark = pytest.mark.slow
-PRINCIPAL = {"analysis.stress_criterion": "principal"}
+# the principal criterion runs on the full-contact foundation (no tensor correction of
+# the tensionless one yet: refused by name, test_tensionless_chain.py)
+PRINCIPAL = {"analysis.stress_criterion": "principal", "pavement.foundation": "full_contact"}
 
 
 def test_principal_damage_is_at_least_the_longitudinal_components_at_every_node():

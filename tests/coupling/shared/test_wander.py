@@ -228,6 +228,7 @@ def test_principal_stresses_with_wander_are_the_weighted_sum_of_the_points():
         "analysis.transient_slabs": 2,
         "traffic.years": 2,
         "analysis.stress_criterion": "principal",
+        "pavement.foundation": "full_contact",  # the principal criterion's foundation
         "traffic.wander_offsets": ["-6 in", "5 in"],
         "traffic.wander_weights": weights,
     }

@@ -34,6 +34,9 @@ def spread(tmp_path_factory):
         "traffic.wander_points": 3,
         "climate.hourly_file": str(path),
         "traffic.hourly_shares": NIGHT,
+        # with built_in_curl among the parameters: the full-contact foundation (the
+        # tensionless one with wander: test_tensionless_chain.py)
+        "pavement.foundation": "full_contact",
     }
     scenario = Scenario().with_overrides(over)
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)

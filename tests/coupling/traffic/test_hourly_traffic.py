@@ -86,9 +86,14 @@ def evaluate(over):
     return pipe.evaluate(pipe.forces())
 
 
+#: the curled slab of each gradient bin (tensionless foundation): one entry per bin, so
+#: a climate of 24 hourly bins and one of a single gradient differ there by construction
+PER_BIN = {"contact_fraction", "lift_off_fraction", "passing_contact_fraction", "curled_deflection"}
+
+
 def assert_same_results(a, b):
     assert set(a.data_vars) == set(b.data_vars)
-    for name in a.data_vars:
+    for name in set(a.data_vars) - PER_BIN:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 

@@ -7,7 +7,7 @@ from support.contact_reference import direct_group_states
 
 from pavement.rigid import SlabModel
 from pavement.rigid import contact_pcg as pcg_module
-from pavement.rigid.contact_states import _axle_spec, _group_compute, _state_load, contact_row
+from pavement.rigid.contact_states import axle_spec, group_states, _state_load, contact_row
 
 PROPS = dict(thickness=0.254, elastic_modulus=27.6e9, poisson_ratio=0.15, foundation_k=54.3e6)
 TANDEM = [dict(offset=-0.65, load=68e3, tires_per_side=2), dict(offset=0.65, load=68e3,
@@ -21,10 +21,10 @@ def slab():
 
 
 def _cg(slab, positions, axles, g):
-    specs = [_axle_spec(slab, a) for a in axles]
+    specs = [axle_spec(slab, a) for a in axles]
     rects = [slab.tire_rectangles(positions + off, **t) for off, _, t in specs]
     sets = []
-    ds = _group_compute(slab, positions, specs, rects, g, record=sets)
+    ds = group_states(slab, positions, specs, rects, g, record=sets)
     return sets, ds.stress_bottom_xx.values, ds.tangent_stress_bottom_xx.values
 
 

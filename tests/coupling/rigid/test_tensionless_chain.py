@@ -1,0 +1,131 @@
+"""The rigid chain on a tensionless foundation (coupling.rigid.contact_passes): its exact
+case (everything in contact: the full-contact chain), its gradients against central
+differences, and the combinations it refuses."""
+
+import numpy as np
+import pytest
+from support.chain import ATOL, RTOL, SMALL, assert_gradient_matches_central_differences
+
+from coupling.run import Pipeline, scenario_gradient
+from coupling.scenario import Scenario
+from dynapave.errors import ScenarioError
+
+pytestmark = pytest.mark.slow
+
+FLAT = {"climate.gradients": ["0 degF/in"], "climate.shares": [1.0]}
+
+# drive.beta at 1e-3: at 1e-4 the integrator's noise (rtol 1e-9) is 2.5 % of this
+# smaller derivative (the full-contact chain's is twice as large, its noise the same);
+# at 1e-3 the differences agree with the exact gradient to 0.06 %
+STEPS = {"drive.beta": 1e-3, "drive.stiffness": 1e-4, "speed": 1e-4, "fault_height": 1e-4}
+
+
+def _damage(pipe):
+    ds = pipe.evaluate(pipe.forces())
+    return ds.damage.sel(case="dynamic").isel(year=-1).values, ds
+
+
+def test_in_full_contact_the_tensionless_chain_is_the_full_contact_chain():
+    """No curl: the 2S1's axles press the slabs down everywhere (their weight keeps the
+    far ends on the foundation), so lift-off changes nothing but the uniform settlement."""
+    runs = {}
+    for foundation in ("tensionless", "full_contact"):
+        scenario = Scenario().with_overrides({**SMALL, **FLAT, "pavement.foundation": foundation})
+        pipe = Pipeline.build(scenario, lambda m: None)
+        runs[foundation] = (pipe, *_damage(pipe))
+    pipe, tensionless, _ = runs["tensionless"]
+    assert pipe.contact is not None and runs["full_contact"][0].contact is None
+    assert np.all(pipe.contact.passing_contact == pytest.approx(1.0))
+    full = runs["full_contact"][1]
+    assert full.max() > 0
+    assert tensionless == pytest.approx(full, rel=1e-6, abs=1e-9 * full.max())
+
+
+@pytest.fixture(scope="module")
+def night():
+    """The practice bins (MEPDG's built-in curl kept off as in the other gradient tests:
+    the night bins still lift the slab's ends off)."""
+    scenario = Scenario().with_overrides(SMALL)
+    assert scenario.pavement.foundation == "tensionless"  # the practice default
+    pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
+    g = scenario_gradient(
+        scenario,
+        wrt=list(STEPS),
+        outputs=("slab_damage", "slab_cracking"),
+        pipeline=pipe,
+        rtol=RTOL,
+        atol=ATOL,
+    )
+    return scenario, pipe, g
+
+
+def test_the_night_bins_lift_the_slab_off(night):
+    _, pipe, _ = night
+    frac = pipe.contact.contact_fraction
+    gradients = pipe.case.slab.climate().gradients
+    assert frac[np.argmin(gradients)] < 0.9
+    assert np.all((0 < frac) & (frac <= 1))
+
+
+@pytest.mark.parametrize("name", list(STEPS))
+def test_gradient_through_the_contact_states_matches_central_differences(night, name):
+    scenario, pipe, g = night
+    assert_gradient_matches_central_differences(pipe, scenario, g, name, STEPS[name])
+
+
+def test_gradient_values_are_those_of_the_run(night):
+    _, pipe, g = night
+    final = pipe.evaluate(pipe.forces()).sel(case="dynamic").isel(year=-1)
+    assert g.values["slab_damage"] == pytest.approx(float(final["slab_damage"]), rel=1e-12)
+
+
+def test_built_in_curl_gradient_is_refused_on_a_tensionless_foundation(night):
+    scenario, pipe, _ = night
+    with pytest.raises(ScenarioError, match="built_in_curl.*tensionless"):
+        scenario_gradient(scenario, wrt=["built_in_curl"], pipeline=pipe)
+
+
+@pytest.mark.parametrize(
+    "overrides, match",
+    [
+        ({"analysis.stress_criterion": "principal"}, "stress_criterion"),
+        ({"analysis.thermal_form": "beam"}, "thermal_form"),
+    ],
+)
+def test_unsupported_combinations_are_refused_by_name(overrides, match):
+    scenario = Scenario().with_overrides({**SMALL, **FLAT, **overrides})
+    with pytest.raises(ScenarioError, match=match):
+        Pipeline.build(scenario, lambda m: None)
+
+
+@pytest.fixture(scope="module")
+def wandering():
+    wander = {"traffic.wander_std": "10 in", "traffic.wander_points": 3}
+    scenario = Scenario().with_overrides({**SMALL, **wander})
+    return scenario, Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
+
+
+def test_wander_points_on_a_tensionless_foundation_sum_to_the_damage(wandering):
+    """Three wander points, each with its own contact states per bin: the damage by
+    point adds up to the run's, and the point on the wheel path is the single path's."""
+    scenario, pipe = wandering
+    assert len(pipe.contact.operators) == 3 and len(pipe.life_points()) == 3 * 5
+    ds = pipe.evaluate(pipe.forces())
+    total = ds.slab_damage.sel(case="dynamic").isel(year=-1)
+    parts = ds.slab_damage_by_wander.sel(case="dynamic").isel(year=-1)
+    assert float(parts.sum()) == pytest.approx(float(total), rel=1e-12)
+    single = Pipeline.build(Scenario().with_overrides(SMALL), lambda m: None)
+    middle = single.contact.operators[0]
+    path = list(pipe.wander.wander.offsets).index(scenario.pavement.wheel_path_offset)
+    for b, op in enumerate(pipe.contact.operators[path]):
+        assert np.array_equal(op.influence, middle[b].influence)
+
+
+def test_gradient_with_wander_on_a_tensionless_foundation(wandering):
+    """The (wander point, bin) passes' adjoints summed, against central differences."""
+    scenario, pipe = wandering
+    g = scenario_gradient(
+        scenario, wrt=["drive.stiffness"], outputs=("slab_damage",), pipeline=pipe,
+        rtol=RTOL, atol=ATOL,
+    )  # fmt: skip
+    assert_gradient_matches_central_differences(pipe, scenario, g, "drive.stiffness", 1e-4)
