@@ -17,6 +17,10 @@ its choice; where it does not, the preset keeps the practice default and says so
   (modulus of rupture) constant over the life; the default follows MEPDG (NCHRP 1-37A
   Part 2 Ch. 2), whose strength grows with age (9 % above the 28-day value in the first
   year, at half a year, and 19 % in the fifteenth);
+- ``pavement.foundation = "full_contact"``: the Winkler foundation as the paper's slab
+  model has it, springs in tension too (the paper does not say whether PMARP let the
+  slab lift off; the practice default is "tensionless", as ISLAB2000 and EverFE can
+  model it);
 - not changed, because the paper does not state them: the fatigue law (MEPDG), the
   cracking measures, the eq. 2 reading (cumulative passes in both: the one that gives the
   paper's own 0.5 in base case), the load repetitions (axle groups in both: the paper
@@ -45,6 +49,7 @@ PRESETS: dict[str, dict] = {
         "climate.gradients": ["-1 degF/in", "0 degF/in", "1.5 degF/in"],
         "climate.shares": [0.35, 0.30, 0.35],
         "pavement.strength_gain": False,
+        "pavement.foundation": "full_contact",
     },
 }
 
