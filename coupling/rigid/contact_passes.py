@@ -144,6 +144,26 @@ class ContactPasses:
             operators.append(per_bin)
         return cls(operators, curled, rows, virtual, frac, passing, deflection)
 
+    def with_offsets(self, offsets, spacing: float) -> ContactPasses:
+        """The same contact states with the truck's axles at ``offsets`` (m behind the
+        steer axle; each constant row where its group's lead axle is): every operator
+        rebuilt from its tables on a steer grid of ``spacing`` (m), as
+        :class:`~coupling.rigid.one_pass.PassOperator` is for full contact."""
+        offsets = np.asarray(offsets, float)
+        aug = np.empty(len(self.rows) + len(self.virtual))
+        aug[self.rows] = offsets
+        for i, lo in self.virtual:
+            aug[i] = offsets[lo]
+
+        def moved(op):
+            if op is None:
+                return None
+            positions, tables, _, _ = op.slope_source
+            return PassOperator.build(positions, tables, aug, spacing, groups=op.groups)
+
+        operators = [[moved(op) for op in per_bin] for per_bin in self.operators]
+        return replace(self, operators=operators, _top={})
+
     def operator(self, point: int, b: int, top: bool = False) -> PassOperator:
         """The pass operator at wander ``point`` (0: the single path) and bin ``b``, of the
         bottom fibre or (``top``) the top fibre (minus it, made once)."""

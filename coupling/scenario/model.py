@@ -438,7 +438,7 @@ KEY_OMITTED_AT_DEFAULT = (
 #: rigid-only scenario keys added after scenario keys were first used whose default changes
 #: the results, with the value that gives the results of before: left out of
 #: :meth:`Scenario.key` at that value (the default is hashed: its results differ)
-KEY_OMITTED_AT_VALUE = {"pavement.strength_gain": False}
+KEY_OMITTED_AT_VALUE = {"pavement.strength_gain": False, "pavement.foundation": "full_contact"}
 
 
 @functools.cache

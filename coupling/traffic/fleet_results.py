@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from coupling.rigid.contact_passes import with_foundation
 from coupling.rigid.measures import cracking_measures
 from coupling.rigid.one_pass import aggregate_force
 from coupling.rigid.pipeline import MODES, build_dataset
@@ -82,6 +83,8 @@ def fleet_dataset(fp, forces: list, lives: list) -> xr.Dataset:
             **case.slab.strength_attrs(case.traffic.years),
         },
     )
+    gradients = case.slab.climate().gradients + case.slab.built_in_gradient
+    ds = with_foundation(ds, first.contact, gradients)  # the curled slab: any truck's
     by_entry = cracking_measures(entry_damage, areas, first.fractions, case.slab.cracking_laws)
     labels = vehicle_labels(fp.entries)
     # damage by spectrum bin: each bin's frequency times its interpolation weights over

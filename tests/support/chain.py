@@ -70,6 +70,9 @@ def outputs_at(pipe, name, step, base_scenario):
             float(sim.distance[1] - sim.distance[0]),
             groups=pipe.operator.groups,
         )
+        if pipe.contact is not None:  # the tensionless foundation's operators too
+            spacing = float(sim.distance[1] - sim.distance[0])
+            pipe.contact = pipe.contact.with_offsets(offsets, spacing)
     forces = [AxleForces(sim.distance, np.asarray(sim.function(p)), offsets, static) for p in P]
     return evaluate_with_adjoint(pipe, forces)[0]
 

@@ -32,7 +32,12 @@ CASES = [
 def runs():
     out = {}
     for feedback in (True, False):
-        over = {**SMALL, "analysis.fault_feedback": feedback, "pavement.strength_gain": True}
+        over = {
+            **SMALL,
+            "analysis.fault_feedback": feedback,
+            "pavement.strength_gain": True,
+            "pavement.foundation": "full_contact",  # built_in_curl among the parameters
+        }
         scenario = Scenario().with_overrides(over)
         pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
         names = [n for f, n, _ in CASES if f == feedback]

@@ -305,18 +305,20 @@ def test_the_paper_preset_follows_the_paper_where_it_states_its_choice():
 def test_keys_added_later_leave_a_scenario_key_unchanged_while_at_their_defaults():
     # the keys these scenarios had before the pavement type, lateral wander, hourly
     # traffic, profile channels and allow_implausible existed (commit cb4539e); the
-    # concrete's strength gain with age (pavement.strength_gain, default true) changes
-    # the results, so a scenario keeps its key where it keeps the constant strength
-    constant = {"pavement.strength_gain": False}
+    # concrete's strength gain with age (pavement.strength_gain, default true) and the
+    # tensionless foundation (pavement.foundation) change the results, so a scenario
+    # keeps its key where it keeps the constant strength and the full contact
+    constant = {"pavement.strength_gain": False, "pavement.foundation": "full_contact"}
     assert Scenario().with_overrides(constant).key() == "9a85c33ad7d83938"
-    assert Scenario.preset("paper").key() == "93b209b3a931bafd"  # the paper's: constant
+    assert Scenario.preset("paper").key() == "93b209b3a931bafd"  # the paper's: both as before
     changed = {"pavement.fault_height": "0.25 in", "vehicle.type": "four_leaf"}
     assert Scenario().with_overrides({**changed, **constant}).key() == "aceeb02a3f9125af"
     # the default's results differ from those of before: so does its key
-    assert Scenario().key() == "78aaa081fac9151a"
+    assert Scenario().key() == "30003caaa962d7dc"
     # a flexible scenario does not use it (at its default there): left out of its key
     flexible = Scenario().with_overrides({"pavement.type": "flexible"})
     assert flexible.pavement.strength_gain is True
+    assert flexible.pavement.foundation == "tensionless"
     assert flexible.key() == "f9cd71e9f4008132"  # as before the key existed
     # a key in use is hashed: a non-default value changes the key
     for key, value in (
