@@ -20,7 +20,11 @@ RTOL, ATOL = 1e-9, 1e-11
 # default -10 degF the curling-driven top-down damage dominates and the elasticity of
 # damage to, e.g., beta falls to 1e-4: then central differences carry IDAS's noise
 # (0.080 / 0.076 / 0.094 at steps 1e-3 / 1e-4 / 1e-5) while the adjoint gives 0.0798.
+#: the chain tests' small scenario, on the full-contact foundation: its 5 gradient bins'
+#: contact states would make every pass five (tests/coupling/rigid/test_tensionless_chain.py
+#: and the tests that set pavement.foundation = "tensionless" test that foundation)
 SMALL = {
+    "pavement.foundation": "full_contact",
     "climate.built_in_curl": "0 degF",
     "analysis.n_slabs_simulated": 7,
     "analysis.transient_slabs": 2,

@@ -13,6 +13,8 @@ from dynapave.errors import ScenarioError
 pytestmark = pytest.mark.slow
 
 FLAT = {"climate.gradients": ["0 degF/in"], "climate.shares": [1.0]}
+#: the small chain scenario on the tensionless foundation (the practice default)
+TL = {**SMALL, "pavement.foundation": "tensionless"}
 
 # drive.beta at 1e-3: at 1e-4 the integrator's noise (rtol 1e-9) is 2.5 % of this
 # smaller derivative (the full-contact chain's is twice as large, its noise the same);
@@ -30,7 +32,7 @@ def test_in_full_contact_the_tensionless_chain_is_the_full_contact_chain():
     far ends on the foundation), so lift-off changes nothing but the uniform settlement."""
     runs = {}
     for foundation in ("tensionless", "full_contact"):
-        scenario = Scenario().with_overrides({**SMALL, **FLAT, "pavement.foundation": foundation})
+        scenario = Scenario().with_overrides({**TL, **FLAT, "pavement.foundation": foundation})
         pipe = Pipeline.build(scenario, lambda m: None)
         runs[foundation] = (pipe, *_damage(pipe))
     pipe, tensionless, _ = runs["tensionless"]
@@ -45,8 +47,8 @@ def test_in_full_contact_the_tensionless_chain_is_the_full_contact_chain():
 def night():
     """The practice bins (MEPDG's built-in curl kept off as in the other gradient tests:
     the night bins still lift the slab's ends off)."""
-    scenario = Scenario().with_overrides(SMALL)
-    assert scenario.pavement.foundation == "tensionless"  # the practice default
+    assert Scenario().pavement.foundation == "tensionless"  # the practice default
+    scenario = Scenario().with_overrides(TL)
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
     g = scenario_gradient(
         scenario,
@@ -93,7 +95,7 @@ def test_built_in_curl_gradient_is_refused_on_a_tensionless_foundation(night):
     ],
 )
 def test_unsupported_combinations_are_refused_by_name(overrides, match):
-    scenario = Scenario().with_overrides({**SMALL, **FLAT, **overrides})
+    scenario = Scenario().with_overrides({**TL, **FLAT, **overrides})
     with pytest.raises(ScenarioError, match=match):
         Pipeline.build(scenario, lambda m: None)
 
@@ -101,7 +103,7 @@ def test_unsupported_combinations_are_refused_by_name(overrides, match):
 @pytest.fixture(scope="module")
 def wandering():
     wander = {"traffic.wander_std": "10 in", "traffic.wander_points": 3}
-    scenario = Scenario().with_overrides({**SMALL, **wander})
+    scenario = Scenario().with_overrides({**TL, **wander})
     return scenario, Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL)
 
 
@@ -114,7 +116,7 @@ def test_wander_points_on_a_tensionless_foundation_sum_to_the_damage(wandering):
     total = ds.slab_damage.sel(case="dynamic").isel(year=-1)
     parts = ds.slab_damage_by_wander.sel(case="dynamic").isel(year=-1)
     assert float(parts.sum()) == pytest.approx(float(total), rel=1e-12)
-    single = Pipeline.build(Scenario().with_overrides(SMALL), lambda m: None)
+    single = Pipeline.build(Scenario().with_overrides(TL), lambda m: None)
     middle = single.contact.operators[0]
     path = list(pipe.wander.wander.offsets).index(scenario.pavement.wheel_path_offset)
     for b, op in enumerate(pipe.contact.operators[path]):
