@@ -145,7 +145,7 @@ def group_correction(
     specs = [axle_spec(slab, a) for a in axles]
     rects = [slab.tire_rectangles(positions + off, **tires) for off, _, tires in specs]
     key = slab._cache_key(
-        "contact_correction",
+        "contact_correction_coarse",
         positions=positions.tolist(),
         axles=[[off, load, sorted(t.items())] for off, load, t in specs],
         rects=[r.tolist() for r in rects],
@@ -156,14 +156,16 @@ def group_correction(
     )
 
     def compute():
-        return _correction(slab, positions, specs, rects, g, int(stride), float(element_size))
+        return _coarse_correction(slab, positions, specs, rects, g, int(stride), element_size)
 
-    return cached(key, compute, cache_dir)
+    # kept on the coarse nodes and the solved positions (a 25th of the fine arrays' size)
+    return _on_fine(slab, cached(key, compute, cache_dir), positions.size)
 
 
-def _correction(slab, positions, specs, rects, g, stride, element_size):
+def _coarse_correction(slab, positions, specs, rects, g, stride, element_size):
+    """The differences on the coarse nodes at the solved positions."""
     tensionless, full = coarse_models(slab, element_size)
-    solved, along = _position_interpolation(positions.size, max(stride, 1))
+    solved, _ = _position_interpolation(positions.size, max(stride, 1))
     sub = [r[np.isin(r[:, 5], solved)] for r in rects]
     renumber = np.full(positions.size, -1)
     renumber[solved] = np.arange(solved.size)
@@ -173,24 +175,16 @@ def _correction(slab, positions, specs, rects, g, stride, element_size):
     curled = [
         group_states(m, positions[:1], specs, [r[:0] for r in sub], g) for m in (tensionless, full)
     ]
-    to_fine = node_interpolation(tensionless, slab)
-    ds = xr.Dataset(coords=slab._node_coords())
+    ds = xr.Dataset()
     for name in _COMPONENTS:
-        diff = states[0][name].values - states[1][name].values  # (solved, coarse node)
-        ds[f"static_{name}"] = (("position", "node"), along @ (to_fine @ diff.T).T)
-        t = states[0][f"tangent_{name}"].values - states[1][f"tangent_{name}"].values
-        ds[f"tangent_{name}"] = (
-            ("axle", "position", "node"),
-            np.stack([along @ (to_fine @ ta.T).T for ta in t]),
-        )
-        c = curled[0][name].values[0] - curled[1][name].values[0]
-        ds[f"curled_{name}"] = (("node",), to_fine @ c)
         unit = "m" if name == "deflection" else "Pa"
-        for kind in ("static", "curled"):
-            ds[f"{kind}_{name}"].attrs["units"] = unit
-        ds[f"tangent_{name}"].attrs["units"] = f"{unit}/N"
-    frac = states[0].contact_fraction.values
-    ds["contact_fraction"] = ("position", along @ frac, {"units": "1"})
+        diff = states[0][name].values - states[1][name].values  # (solved, coarse node)
+        ds[f"static_{name}"] = (("solved", "coarse_node"), diff, {"units": unit})
+        t = states[0][f"tangent_{name}"].values - states[1][f"tangent_{name}"].values
+        ds[f"tangent_{name}"] = (("axle", "solved", "coarse_node"), t, {"units": f"{unit}/N"})
+        c = curled[0][name].values[0] - curled[1][name].values[0]
+        ds[f"curled_{name}"] = (("coarse_node",), c, {"units": unit})
+    ds["contact_fraction"] = ("solved", states[0].contact_fraction.values, {"units": "1"})
     ds = ds.assign_coords(position=("position", positions, {"units": "m"}))
     ds.attrs.update(
         slab._attrs(),
@@ -200,4 +194,32 @@ def _correction(slab, positions, specs, rects, g, stride, element_size):
         stride=stride,
         curled_contact_fraction=float(curled[0].contact_fraction.values[0]),
     )
+    return ds
+
+
+def _on_fine(slab, coarse: xr.Dataset, n_positions: int) -> xr.Dataset:
+    """The coarse differences on the slab's nodes (bilinear) and at every position
+    (linear between the solved ones)."""
+    _, along = _position_interpolation(n_positions, int(coarse.attrs["stride"]))
+    tensionless, _ = coarse_models(slab, float(coarse.attrs["coarse_element_size_m"]))
+    to_fine = node_interpolation(tensionless, slab)
+    ds = xr.Dataset(coords=slab._node_coords())
+    for name in _COMPONENTS:
+        static = coarse[f"static_{name}"]
+        ds[f"static_{name}"] = (
+            ("position", "node"),
+            along @ (to_fine @ static.values.T).T,
+            static.attrs,
+        )
+        t = coarse[f"tangent_{name}"]
+        ds[f"tangent_{name}"] = (
+            ("axle", "position", "node"),
+            np.stack([along @ (to_fine @ ta.T).T for ta in t.values]),
+            t.attrs,
+        )
+        c = coarse[f"curled_{name}"]
+        ds[f"curled_{name}"] = (("node",), to_fine @ c.values, c.attrs)
+    ds["contact_fraction"] = ("position", along @ coarse.contact_fraction.values, {"units": "1"})
+    ds = ds.assign_coords(position=coarse.position)
+    ds.attrs.update(coarse.attrs)
     return ds

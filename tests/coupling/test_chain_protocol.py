@@ -99,9 +99,7 @@ def test_the_fleet_gradient_with_wander_matches_central_differences_of_the_fleet
     spectrum = {"loads": ["22 kip"], "frequencies": [1.0]}
     entries = [FLEET[0], {**FLEET[0], "spectrum": spectrum}]
     wander = {"traffic.wander_std": "10 in", "traffic.wander_points": 3}
-    # on the tensionless foundation: each wander point's gradient bins' passes too
-    tensionless = {"pavement.foundation": "tensionless"}
-    s = Scenario().with_overrides({**SMALL, **wander, **tensionless, "traffic.fleet": entries})
+    s = Scenario().with_overrides({**SMALL, **wander, "traffic.fleet": entries})
     fp = FleetPipeline.build(s, rtol=RTOL, atol=ATOL)
     assert len(fp.variants[0].pipeline.lateral_points()) == 3
     outputs = ("slab_damage",)
@@ -120,9 +118,7 @@ def test_the_fleet_gradient_with_wander_matches_central_differences_of_the_fleet
     single = FleetPipeline.build(s.with_overrides({"traffic.wander_std": "0 in"}), rtol=RTOL,
                                  atol=ATOL)  # fmt: skip
     alone = fleet_gradient(single, ["drive.beta"], entry=1, outputs=outputs)
-    # (0.5 % apart on this foundation, whose top-down damage, half the slab lifted at
-    # night, moves less with the wheel path; the differences' noise is about 1e-6)
-    assert not np.isclose(alone.gradient["slab_damage"]["drive.beta"], exact, rtol=1e-3)
+    assert not np.isclose(alone.gradient["slab_damage"]["drive.beta"], exact, rtol=0.02)
 
 
 def test_each_pavement_type_is_the_protocol_its_chain_uses():

@@ -143,10 +143,7 @@ FOUR_LEAF_STEPS = {
 
 @pytest.fixture(scope="module")
 def four_leaf():
-    # on the tensionless foundation: the axle offsets' derivative through its contact
-    # states' constant rows (coupling.rigid.contact_passes)
-    over = {**SMALL, "vehicle.type": "four_leaf", "pavement.foundation": "tensionless"}
-    scenario = Scenario().with_overrides(over)
+    scenario = Scenario().with_overrides({**SMALL, "vehicle.type": "four_leaf"})
     pipe = Pipeline.build(scenario, lambda m: None, rtol=RTOL, atol=ATOL, jit=False)
     # cracking's own chain (from damage) is checked on the single leaf above
     outputs = ("peak_aggregate_load", "slab_damage")
