@@ -241,7 +241,11 @@ class _Layout:
         for lo, hi in self.groups if passes else self.groups[:1]:
             rel, loads, ok = self._group(tires, lo, hi)
             at = self.positions[ok] if passes else self.positions[ok][:1]
-            out.append(model.lift_off_correction(tires[lo:hi], rel, loads, at, g, LIFT_OFF_STRIDE))
+            out.append(
+                model.lift_off_correction(
+                    tires[lo:hi], rel, loads, at, g, LIFT_OFF_STRIDE, (self.component,)
+                )
+            )
         return out
 
     def tables(self, sets, by_axle, tires, n_rows: int) -> list:

@@ -114,6 +114,7 @@ def group_correction(
     *,
     stride: int = 1,
     element_size=COARSE_ELEMENT_SIZE,
+    components=None,
     cache_dir=None,
 ) -> xr.Dataset:
     """What the tensionless foundation adds to the full-contact responses of an axle group.
@@ -130,6 +131,9 @@ def group_correction(
     stride : the contact problems are solved at every ``stride``-th position (and the
         last), linearly interpolated between.
     element_size : of the coarse meshes (m).
+    components : the responses whose ``static_`` and ``tangent_`` arrays are wanted (default
+        all four; the ``curled_`` ones are always given): only these are interpolated to
+        the slab's nodes and positions (the cache holds all four).
 
     Returns
     -------
@@ -159,7 +163,11 @@ def group_correction(
         return _coarse_correction(slab, positions, specs, rects, g, int(stride), element_size)
 
     # kept on the coarse nodes and the solved positions (a 25th of the fine arrays' size)
-    return _on_fine(slab, cached(key, compute, cache_dir), positions.size)
+    wanted = _COMPONENTS if components is None else tuple(components)
+    unknown = sorted(set(wanted) - set(_COMPONENTS))
+    if unknown:
+        raise ValueError(f"components = {unknown}: not among {list(_COMPONENTS)}")
+    return _on_fine(slab, cached(key, compute, cache_dir), positions.size, wanted)
 
 
 def _coarse_correction(slab, positions, specs, rects, g, stride, element_size):
@@ -197,14 +205,27 @@ def _coarse_correction(slab, positions, specs, rects, g, stride, element_size):
     return ds
 
 
-def _on_fine(slab, coarse: xr.Dataset, n_positions: int) -> xr.Dataset:
+def _on_fine(slab, coarse: xr.Dataset, n_positions: int, components) -> xr.Dataset:
     """The coarse differences on the slab's nodes (bilinear) and at every position
-    (linear between the solved ones)."""
+    (linear between the solved ones): the curled state of every response, the static
+    states and tangents of ``components``."""
     _, along = _position_interpolation(n_positions, int(coarse.attrs["stride"]))
-    tensionless, _ = coarse_models(slab, float(coarse.attrs["coarse_element_size_m"]))
-    to_fine = node_interpolation(tensionless, slab)
+    from .slab import SlabModel
+
+    # the coarse mesh's nodes only (a model never built: reading a cached correction
+    # needs neither FE model, nor the fine model's calibrated joint stiffness)
+    mesh = SlabModel(
+        joint_spacing=slab.joint_spacing,
+        lane_width=slab.lane_width,
+        element_size=float(coarse.attrs["coarse_element_size_m"]),
+    )
+    to_fine = node_interpolation(mesh, slab)
     ds = xr.Dataset(coords=slab._node_coords())
     for name in _COMPONENTS:
+        c = coarse[f"curled_{name}"]
+        ds[f"curled_{name}"] = (("node",), to_fine @ c.values, c.attrs)
+        if name not in components:
+            continue
         static = coarse[f"static_{name}"]
         ds[f"static_{name}"] = (
             ("position", "node"),
@@ -217,8 +238,6 @@ def _on_fine(slab, coarse: xr.Dataset, n_positions: int) -> xr.Dataset:
             np.stack([along @ (to_fine @ ta.T).T for ta in t.values]),
             t.attrs,
         )
-        c = coarse[f"curled_{name}"]
-        ds[f"curled_{name}"] = (("node",), to_fine @ c.values, c.attrs)
     ds["contact_fraction"] = ("position", along @ coarse.contact_fraction.values, {"units": "1"})
     ds = ds.assign_coords(position=coarse.position)
     ds.attrs.update(coarse.attrs)

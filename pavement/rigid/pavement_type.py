@@ -103,13 +103,15 @@ class RigidPavement:
         tangent = sign * np.asarray(ds[f"tangent_{name}"].values)
         return static, tangent
 
-    def lift_off_correction(self, tires, offsets, static_loads, positions, state, stride=1):
+    def lift_off_correction(
+        self, tires, offsets, static_loads, positions, state, stride=1, components=None
+    ):
         """What a tensionless foundation (with the slab's self-weight) adds to the
         full-contact responses of an axle group: a Dataset with ``static_<component>``
         (("position", "node"), at the static loads), ``tangent_<component>`` (("axle",
         "position", "node"), per N), ``curled_<component>`` (("node",), no load) and
         ``contact_fraction`` for the bottom-fibre components and deflection; arguments
-        as :meth:`group_contact_influence`, ``stride`` as
+        as :meth:`group_contact_influence`, ``stride`` and ``components`` as
         :func:`pavement.rigid.contact_correction.group_correction` (computed on a coarse
         mesh there; its error is stated in ARCHITECTURE.md)."""
         from .contact_correction import group_correction
@@ -120,6 +122,7 @@ class RigidPavement:
             _axle_dicts(tires, offsets, static_loads),
             state,
             stride=stride,
+            components=components,
             cache_dir=self.cache_dir,
         )
 

@@ -40,6 +40,7 @@ from dynapave.units import to_si
 
 from ..parameters import PARAMETERS, positive
 from . import tire_patches, westergaard
+from .blas_threads import one_blas_thread
 from .cache import cached
 from .slab_fe import (
     BlockTridiagonalCholesky,
@@ -47,7 +48,7 @@ from .slab_fe import (
     bending_stresses,
     max_principal,
 )
-from .slab_joints import LTE_PLATE_AREA, SlabJoints, one_blas_thread  # noqa: F401
+from .slab_joints import LTE_PLATE_AREA, SlabJoints  # noqa: F401
 
 #: Default load transfer efficiency (deflection ratio unloaded / loaded side, a fraction).
 #: Typical field values: well doweled joints 0.85-0.95, undoweled (aggregate interlock)
@@ -336,11 +337,11 @@ class SlabModel(SlabJoints):
         return w, sxx, syy, sxy
 
     def _node_coords(self):
-        pl = self.plate
+        x, y = self.node_coordinates()  # the plate's node_x, node_y (no FE build needed)
         return {
-            "node": np.arange(pl.nx * pl.ny),
-            "x": ("node", pl.node_x, {"units": "m", "long_name": "along travel from joint"}),
-            "y": ("node", pl.node_y, {"units": "m", "long_name": "from the outer edge"}),
+            "node": np.arange(x.size),
+            "x": ("node", x, {"units": "m", "long_name": "along travel from joint"}),
+            "y": ("node", y, {"units": "m", "long_name": "from the outer edge"}),
         }
 
     def tire_rectangles(self, positions, **axle):

@@ -35,9 +35,10 @@ from skfem import (
 )
 from skfem.element.discrete_field import DiscreteField
 from skfem.helpers import dd, ddot, trace
-from threadpoolctl import threadpool_limits
 
 from dynapave.errors import SolverError
+
+from .blas_threads import one_blas_thread
 
 # 3-point Gauss-Legendre on [0, 1]: exact for the bicubic BFS basis on each piece.
 _GX, _GW = np.polynomial.legendre.leggauss(3)
@@ -321,7 +322,7 @@ class BlockTridiagonalCholesky:
     """
 
     def __init__(self, K, block_size):
-        with threadpool_limits(1, user_api="blas"):
+        with one_blas_thread():
             self._factor(K, block_size)
 
     def _factor(self, K, block_size):
@@ -363,7 +364,7 @@ class BlockTridiagonalCholesky:
         threads made these many small (block-size) products 20x slower (4 s against
         0.2 s for 181 right-hand sides).
         """
-        with threadpool_limits(1, user_api="blas"):
+        with one_blas_thread():
             return self._solve(F)
 
     def _solve(self, F):

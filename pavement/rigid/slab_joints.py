@@ -11,25 +11,14 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize as so
 import scipy.sparse as sp
-from threadpoolctl import threadpool_limits
 
 from dynapave.errors import ScenarioError
+
+from .blas_threads import one_blas_thread
 
 #: Falling-weight-deflectometer-like load used to define the LTE: a 0.30 m diameter plate,
 #: here as a square of equal area, with one side on the joint, centred across the slab.
 LTE_PLATE_AREA = np.pi * 0.15**2
-
-
-def one_blas_thread():
-    """A block in which BLAS and LAPACK run on one thread: the slab model's dense products
-    and solves (joint coupling, calibration, responses) then give the same numbers to
-    the bit whatever the machine's cores and thread settings (OpenBLAS's threaded LU
-    and products round differently: 5e-13 relative in the influence functions with two
-    threads), and a study's client building slab models beside its workers does not
-    oversubscribe the cores (two BLAS threads there took 1.2-2 s more CPU waiting for
-    each other). The base-case build on two cores: 4.2 s wall and CPU, against 4.6 s
-    wall and 5.4 s CPU with two threads."""
-    return threadpool_limits(1, user_api="blas")
 
 
 class SlabJoints:

@@ -35,12 +35,22 @@ def _outputs_text(nb) -> str:
     return "\n".join(parts)
 
 
+#: the notebooks run here with the paper preset (``dynapave report --preset paper``), the
+#: others with the practice defaults: both presets' runs through the notebooks' code. These
+#: two sweep trucks, suspensions and fleets over twenty-odd runs, each truck with its own
+#: contact states on the practice preset's tensionless foundation (80 s more CPU each)
+PAPER_PRESET = {"03_vehicle_parameters", "07_traffic"}
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_executes_in_quick_mode(path):
-    nb = report.execute_notebook(path, quick=True, timeout=600)  # raises on a failing cell
+    preset = "paper" if path.stem in PAPER_PRESET else "practice"
+    # raises on a failing cell
+    nb = report.execute_notebook(path, quick=True, timeout=600, preset=preset)
     text = _outputs_text(nb)
     assert "QUICK (reduced-size) mode" in text  # the kernel saw DYNAPAVE_QUICK=1
+    assert f"{preset} preset" in text  # and DYNAPAVE_PRESET
     # the summary table: one row per verdict, every verdict one of the computed words
     table = [line for line in text.splitlines() if line.startswith("| ") and "---" not in line]
     assert table[0] == "| paper finding | dynapave result | agrees? |"

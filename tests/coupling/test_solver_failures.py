@@ -12,7 +12,12 @@ from coupling import cli
 from dynapave.errors import SolverError
 
 REPO = Path(__file__).resolve().parents[2]
-SMALL = ["--set", "analysis.n_slabs_simulated=4", "--set", "traffic.years=1"]
+#: a small run; full contact: the truck fails after the slab stage, whose tensionless
+#: contact states (15 s in a fresh cache) these failures are not about
+SMALL = [
+    "--set", "analysis.n_slabs_simulated=4", "--set", "traffic.years=1",
+    "--set", "pavement.foundation=full_contact",
+]  # fmt: skip
 
 
 def _spike_profile(tmp_path):

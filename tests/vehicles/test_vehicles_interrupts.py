@@ -35,6 +35,15 @@ def _patching_asked_for(monkeypatch):
     monkeypatch.setenv(patching.ENV, "1")
 
 
+@pytest.fixture(autouse=True)
+def _ctrl_c_raises():
+    """Python's own Ctrl+C handler, as in a terminal: a process started in the background
+    by a non-interactive shell inherits SIGINT ignored, and no KeyboardInterrupt would come."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 @pytest.fixture
 def simulator(tmp_path, monkeypatch):
     """The quarter car compiled over a rough road (about 0.5 s a run at rtol 1e-8)."""

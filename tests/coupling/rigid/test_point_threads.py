@@ -59,7 +59,10 @@ def test_the_stage_progress_counts_the_threads_steps(monkeypatch):
 
 @pytest.mark.slow
 def test_wander_points_on_threads_equal_the_serial_run_to_the_bit(monkeypatch):
+    # full contact: one operator per point (the tensionless foundation's (point, bin)
+    # operators on threads: tests/coupling/rigid/test_tensionless_wander.py)
     over = {**REDUCED, "traffic.years": 2, "traffic.wander_std": "10 in"}
+    over["pavement.foundation"] = "full_contact"
     over["traffic.wander_points"] = 3
     pipe = Pipeline.build(Scenario().with_overrides(over), lambda m: None)
     forces = pipe.forces()

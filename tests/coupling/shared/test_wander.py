@@ -18,8 +18,10 @@ from coupling.shared.wander import lateral_wander, standard_normal_points, weigh
 from dynapave.errors import ScenarioError
 from dynapave.units import INCH
 
-#: the reduced base case with fewer years (each run builds its own pipeline)
-SHORT = {**REDUCED, "traffic.years": 3}
+#: the reduced base case with fewer years (each run builds its own pipeline), on full
+#: contact: wander's identities on the tensionless foundation, whose contact states each
+#: wheel path computes anew, are tests/coupling/rigid/test_tensionless_wander.py's
+SHORT = {**REDUCED, "traffic.years": 3, "pavement.foundation": "full_contact"}
 
 
 # --------------------------------------------------------------------------- points

@@ -97,12 +97,21 @@ def assert_same_results(a, b):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
+#: the full-contact foundation where the identity is the traffic's alone: 24 hourly bins
+#: of tensionless contact states would cost a minute of CPU (the night-hour test below
+#: keeps the tensionless default: one bin with traffic, the others skipped)
+FULL_CONTACT = {"pavement.foundation": "full_contact"}
+
+
 @pytest.mark.slow
 def test_uniform_hourly_traffic_equals_the_uniform_file_column(tmp_path):
-    today = evaluate({"climate.hourly_file": write_hourly(tmp_path / "col.csv", UNIFORM)})
+    column = write_hourly(tmp_path / "col.csv", UNIFORM)
+    today = evaluate({**FULL_CONTACT, "climate.hourly_file": column})
     bare = write_hourly(tmp_path / "bare.csv")
-    assert_same_results(evaluate({"climate.hourly_file": bare}), today)
-    keyed = evaluate({"climate.hourly_file": bare, "traffic.hourly_shares": UNIFORM})
+    assert_same_results(evaluate({**FULL_CONTACT, "climate.hourly_file": bare}), today)
+    keyed = evaluate(
+        {**FULL_CONTACT, "climate.hourly_file": bare, "traffic.hourly_shares": UNIFORM}
+    )
     assert_same_results(keyed, today)
     assert keyed.attrs["hourly_traffic"] == "traffic.hourly_shares"
 
