@@ -112,3 +112,17 @@ def assert_gradient_matches_central_differences(pipe, scenario, g, name, relativ
         assert value > 0, out
         fd = (up[out] - down[out]) / (2 * h)
         assert g.gradient[out][name] == pytest.approx(fd, rel=1e-2), (out, name)
+
+
+def assert_threads_give_the_serial_run(pipe, monkeypatch, threads: int = 3):
+    """``pipe``'s results with its lives on ``threads`` threads equal one thread's, to the
+    bit (coupling.rigid.point_threads: the thread count from DYNAPAVE_THREADS)."""
+    from coupling.rigid.point_threads import THREADS_ENV
+
+    forces = pipe.forces()
+    monkeypatch.setenv(THREADS_ENV, "1")
+    serial = pipe.evaluate(forces)
+    monkeypatch.setenv(THREADS_ENV, str(threads))
+    threaded = pipe.evaluate(forces)
+    for name in serial.data_vars:
+        np.testing.assert_array_equal(threaded[name].values, serial[name].values, err_msg=name)

@@ -4,9 +4,8 @@ the stage's progress counted, the thread count from DYNAPAVE_THREADS checked."""
 import threading
 import time
 
-import numpy as np
 import pytest
-from support.chain import REDUCED
+from support.chain import REDUCED, assert_threads_give_the_serial_run
 
 from coupling.outputs import progress
 from coupling.rigid.point_threads import THREADS_ENV, map_points, point_threads
@@ -65,10 +64,4 @@ def test_wander_points_on_threads_equal_the_serial_run_to_the_bit(monkeypatch):
     over["pavement.foundation"] = "full_contact"
     over["traffic.wander_points"] = 3
     pipe = Pipeline.build(Scenario().with_overrides(over), lambda m: None)
-    forces = pipe.forces()
-    monkeypatch.setenv(THREADS_ENV, "1")
-    serial = pipe.evaluate(forces)
-    monkeypatch.setenv(THREADS_ENV, "3")
-    threaded = pipe.evaluate(forces)
-    for name in serial.data_vars:
-        np.testing.assert_array_equal(threaded[name].values, serial[name].values, err_msg=name)
+    assert_threads_give_the_serial_run(pipe, monkeypatch)

@@ -3,9 +3,14 @@ point's gradient bins' contact states, their damage summed, their adjoints."""
 
 import numpy as np
 import pytest
-from support.chain import ATOL, RTOL, SMALL, assert_gradient_matches_central_differences
+from support.chain import (
+    ATOL,
+    RTOL,
+    SMALL,
+    assert_gradient_matches_central_differences,
+    assert_threads_give_the_serial_run,
+)
 
-from coupling.rigid.point_threads import THREADS_ENV
 from coupling.run import Pipeline, scenario_gradient
 from coupling.scenario import Scenario
 
@@ -50,11 +55,4 @@ def test_gradient_with_wander_on_a_tensionless_foundation(wandering):
 
 def test_points_and_bins_on_threads_equal_the_serial_run_to_the_bit(wandering, monkeypatch):
     """The (wander point, bin) lives on three threads give the one thread's numbers."""
-    _, pipe = wandering
-    forces = pipe.forces()
-    monkeypatch.setenv(THREADS_ENV, "1")
-    serial = pipe.evaluate(forces)
-    monkeypatch.setenv(THREADS_ENV, "3")
-    threaded = pipe.evaluate(forces)
-    for name in serial.data_vars:
-        np.testing.assert_array_equal(threaded[name].values, serial[name].values, err_msg=name)
+    assert_threads_give_the_serial_run(wandering[1], monkeypatch)
