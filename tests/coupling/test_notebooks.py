@@ -35,17 +35,23 @@ def _outputs_text(nb) -> str:
     return "\n".join(parts)
 
 
-#: the notebooks run here with the paper preset (``dynapave report --preset paper``), the
-#: others with the practice defaults: both presets' runs through the notebooks' code. These
-#: two sweep trucks, suspensions and fleets over twenty-odd runs, each truck with its own
-#: contact states on the practice preset's tensionless foundation (80 s more CPU each)
+#: the notebooks run here with the paper preset (``dynapave report --preset paper``) only,
+#: the others with the practice defaults, and the base case's (01, the report's first page)
+#: with both: both presets' runs through the notebooks' code. 03 and 07 sweep trucks,
+#: suspensions and fleets over twenty-odd runs, each truck with its own contact states on
+#: the practice preset's tensionless foundation (80 s more CPU each)
 PAPER_PRESET = {"03_vehicle_parameters", "07_traffic"}
+RUNS = [
+    (p, preset)
+    for p in NOTEBOOKS
+    for preset in ("practice", "paper")
+    if (preset == "paper") == (p.stem in PAPER_PRESET) or p.stem == "01_base_case"
+]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_executes_in_quick_mode(path):
-    preset = "paper" if path.stem in PAPER_PRESET else "practice"
+@pytest.mark.parametrize(("path", "preset"), RUNS, ids=[f"{p.stem}-{s}" for p, s in RUNS])
+def test_notebook_executes_in_quick_mode(path, preset):
     # raises on a failing cell
     nb = report.execute_notebook(path, quick=True, timeout=600, preset=preset)
     text = _outputs_text(nb)
