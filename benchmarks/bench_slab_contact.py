@@ -122,15 +122,15 @@ def compare_group_states(slab, positions, axles, g, npos):
     """CPU of the group states before (direct) and now (CG) in one run, their results
     compared, and the cold base-case build each implies: before, the curled state per
     level and group; now, per level (kept for the level's groups); then per position."""
+    from pavement.rigid.blas_threads import one_blas_thread
     from pavement.rigid.contact_states import (
-        axle_spec,
         _curled_solution,
-        group_states,
         _reference,
         _state_load,
+        axle_spec,
         contact_row,
+        group_states,
     )
-    from pavement.rigid.slab import one_blas_thread
 
     c = time.process_time()
     setup0, sets0, s0, t0, its0 = direct_group_states(slab, positions, axles, g)

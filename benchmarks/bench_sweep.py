@@ -63,7 +63,7 @@ s). What that round changed:
   with spawned workers. Two runs each alternating at load 0.5-1.9: 0.82 and 0.96 of the
   ceiling forked, 0.84 and 0.79 spawned (``DYNAPAVE_WORKER_START=spawn``).
 - Kept: the slab model's dense products and solves on one BLAS thread
-  (``pavement.rigid.slab.one_blas_thread``). With two, the client's FE build beside the
+  (``pavement.rigid.blas_threads.one_blas_thread``). With two, the client's FE build beside the
   workers spent 1.2-2 s of CPU in OpenBLAS threads waiting for each other (one thread
   1.17 s of CPU in a run, now 0.1 s), and its numbers depended on the thread count (5e-13
   relative), which is why the slab results could not be built on the workers. The build

@@ -18,21 +18,16 @@ another (the slab model's blocks run on one thread at a time).
 
 from __future__ import annotations
 
-import threading
+import functools
 from contextlib import contextmanager
 
 from threadpoolctl import ThreadpoolController
 
-_lock = threading.Lock()
-_controllers: list = []
 
-
+@functools.cache
 def _controller() -> ThreadpoolController:
     """The process's BLAS libraries (looked up at the first block)."""
-    with _lock:
-        if not _controllers:
-            _controllers.append(ThreadpoolController())
-        return _controllers[0]
+    return ThreadpoolController()
 
 
 @contextmanager

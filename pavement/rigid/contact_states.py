@@ -42,6 +42,7 @@ import xarray as xr
 
 from dynapave.units import to_si
 
+from .blas_threads import one_blas_thread
 from .cache import cached
 from .contact import ContactRow
 from .contact_pcg import ReferenceContact
@@ -55,8 +56,6 @@ def contact_row(slab) -> ContactRow:
     """The slab model's :class:`~pavement.rigid.contact.ContactRow` (built once)."""
     row = slab.__dict__.get("_contact_row")
     if row is None:
-        from .slab import one_blas_thread
-
         with one_blas_thread():
             row = ContactRow(slab, tensionless=slab.foundation == "tensionless")
         slab.__dict__["_contact_row"] = row
@@ -129,8 +128,6 @@ def curled_state(slab, gradient="0 degF/in", *, cache_dir=None) -> xr.Dataset:
     key = slab._cache_key("contact_curled", **_key_extra(slab, g))
 
     def compute():
-        from .slab import one_blas_thread
-
         row = contact_row(slab)
         with one_blas_thread():
             sol = _curled_solution(row, _state_load(slab, row, g), g)
@@ -270,8 +267,6 @@ def _extrapolate(hist, x):
 def group_states(slab, positions, specs, rects, g, record=None):
     """The group's states and tangents; ``record`` (a list): gets each position's
     converged set of lifted points (for comparisons)."""
-    from .slab import one_blas_thread
-
     row = contact_row(slab)
     npos, na, half = len(positions), len(specs), slab.n_slabs // 2
     per_axle = [

@@ -5,8 +5,8 @@ import time
 
 import numpy as np
 
-from pavement.rigid.contact_states import axle_spec, _responses, _state_load, contact_row
-from pavement.rigid.slab import one_blas_thread
+from pavement.rigid.blas_threads import one_blas_thread
+from pavement.rigid.contact_states import _responses, _state_load, axle_spec, contact_row
 
 
 def load_columns(slab, row, positions, specs):
